@@ -1,0 +1,82 @@
+"""Levels of a reservoir carried along a state variable's sequence.
+
+Because a state variable's tokens are totally ordered, the level after each
+token is a prefix sum (with producers capped at the maximum): no envelope
+reasoning is needed.  A token's usage is taken at its minimum duration; tokens
+whose usage grows with duration should be given fixed durations.
+
+Complexity: O(tokens on the timeline) per evaluation.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Hashable
+
+from .plan import TimelineState, Token
+from .problem import Reservoir
+
+EPS = 1e-9
+
+
+@dataclass(frozen=True)
+class Step:
+    """The level around one element of the sequence.
+
+    ``token`` is ``None`` for a transition from ``frm`` to ``to`` that precedes
+    ``before_token`` (the index in the lane of the token it leads to).
+    """
+
+    index: int
+    token: Token | None
+    frm: Hashable | None
+    to: Hashable | None
+    before: float
+    after: float
+    required: float
+
+
+@dataclass(frozen=True)
+class Violation:
+    """The first step whose level is below what it requires."""
+
+    timeline: str
+    step: Step
+    steps: tuple[Step, ...]
+
+    def describe(self) -> str:
+        st = self.step
+        what = st.token.name if st.token is not None else f"transition {st.frm}->{st.to}"
+        return (f"{self.timeline}: level {st.after:.3f} after {what} is below the "
+                f"{st.required:.3f} it needs")
+
+
+def steps(tl: TimelineState) -> list[Step]:
+    """Every transition and token of lane 0 with its levels. O(n)."""
+    res: Reservoir | None = tl.spec.reservoir
+    assert res is not None
+    out: list[Step] = []
+    level = res.initial
+    state = tl.spec.initial_state
+    for i, tok in enumerate(tl.lanes[0].tokens):
+        if tok.state is not None and state is not None and tok.state != state:
+            after = level + res.transition_usage(state, tok.state)
+            out.append(Step(i, None, state, tok.state, level, after, res.lo + res.reserve(tok.state)))
+            level = after
+        if tok.state is not None:
+            state = tok.state
+        delta = res.usage(tok.value, int(tok.duration[0]))
+        after = min(res.hi, level + delta) if delta > 0 else level + delta
+        need = res.lo if delta > 0 else res.lo + res.reserve(state)
+        out.append(Step(i, tok, state, state, level, after, need))
+        level = after
+    return out
+
+
+def first_violation(tl: TimelineState) -> Violation | None:
+    """The earliest step whose level falls short, or ``None``. O(n)."""
+    all_steps = steps(tl)
+    for st in all_steps:
+        if st.after < st.required - EPS and st.after < st.before:
+            return Violation(tl.name, st, tuple(all_steps))
+    return None

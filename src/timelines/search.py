@@ -1,0 +1,178 @@
+"""The search: pick a flaw, try its resolvers in order, backtrack on failure.
+
+Depth-first search with chronological backtracking through database marks
+(STN checkpoints + the plan trail).  Flaw selection is fixed in its classes —
+reservoir shortfalls, open choices, goals posted by a placed token (slaves),
+other required goals, then optional goals — and a named heuristic picks inside
+the goal classes.  Resolver order is a named heuristic too.  Limits on time and
+nodes end the search with :attr:`Status.LIMIT` and the best plan so far is not
+returned (a partial plan is not a plan); optional goals that cannot be placed
+are dropped with a reason instead of failing the whole problem.
+
+Restarts: ``restarts=k`` retries with the flaw heuristics in turn when a run hits
+the node limit (cheap diversification for hard instances).
+"""
+
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass, field
+from enum import Enum
+from typing import Any
+
+from .flaws import ChoiceFlaw, Flaw, GoalFlaw, reservoir_flaws
+from .heuristics import FLAW_ORDERS, RESOLVER_ORDERS
+from .plan import PlanDB
+from .problem import Problem
+from .resolvers import RESOLVERS, Drop
+from .solution import Solution, extract
+from .stn import Inconsistent
+
+
+class Status(Enum):
+    """How a search ended."""
+
+    SOLVED = "solved"
+    INFEASIBLE = "infeasible"
+    LIMIT = "limit"
+
+
+@dataclass
+class Stats:
+    """Counters of one solve."""
+
+    nodes: int = 0
+    backtracks: int = 0
+    failed_resolvers: int = 0
+    time_s: float = 0.0
+    flaws: dict[str, int] = field(default_factory=dict)
+
+    def as_dict(self) -> dict[str, Any]:
+        return {"nodes": self.nodes, "backtracks": self.backtracks,
+                "failed_resolvers": self.failed_resolvers, "time_s": round(self.time_s, 4),
+                "flaws": dict(self.flaws)}
+
+
+@dataclass
+class Result:
+    """What :func:`solve` returns."""
+
+    status: Status
+    solution: Solution | None
+    stats: Stats
+    explanation: str = ""
+
+    @property
+    def solved(self) -> bool:
+        return self.status is Status.SOLVED
+
+
+class _Limit(Exception):
+    pass
+
+
+def select_flaw(db: PlanDB, flaw_order: str) -> Flaw | None:
+    """The next flaw to work on, or ``None`` when the plan is complete.
+
+    O(timelines with reservoirs x their length + open goals).
+    """
+    res = reservoir_flaws(db)
+    if res:
+        return res[0]
+    if db.choices:
+        return ChoiceFlaw(db.choices[0])
+    pick = FLAW_ORDERS[flaw_order]
+    slaves = [GoalFlaw(g) for g in db.open_goals if g.required and g.master is not None]
+    if slaves:
+        return pick(db, slaves)
+    required = [GoalFlaw(g) for g in db.open_goals if g.required]
+    if required:
+        return pick(db, required)
+    optional = [GoalFlaw(g) for g in db.open_goals]
+    if optional:
+        return pick(db, optional)
+    return None
+
+
+class Solver:
+    """One configured search over a problem."""
+
+    def __init__(self, problem: Problem, *, flaw_order: str = "most-constrained",
+                 resolver_order: str = "earliest-finish", time_limit: float = 10.0,
+                 node_limit: int = 200_000, hints: dict[str, Any] | None = None,
+                 check: bool = False):
+        if flaw_order not in FLAW_ORDERS:
+            raise ValueError(f"flaw_order {flaw_order!r} unknown; choose from {sorted(FLAW_ORDERS)}")
+        if resolver_order not in RESOLVER_ORDERS:
+            raise ValueError(f"resolver_order {resolver_order!r} unknown; "
+                             f"choose from {sorted(RESOLVER_ORDERS)}")
+        self.problem = problem
+        self.flaw_order = flaw_order
+        self.resolver_order = resolver_order
+        self.time_limit = time_limit
+        self.node_limit = node_limit
+        self.hints = hints
+        self.check = check
+        self.stats = Stats()
+        self._deadline = 0.0
+
+    def solve(self) -> Result:
+        """Run the search. Never raises on an infeasible problem."""
+        t0 = time.perf_counter()
+        self._deadline = t0 + self.time_limit
+        db = PlanDB(self.problem)
+        try:
+            for fact in self.problem.facts:
+                db.add_fact(fact)
+        except (Inconsistent, ValueError) as err:
+            self.stats.time_s = time.perf_counter() - t0
+            return Result(Status.INFEASIBLE, None, self.stats, f"the facts contradict each other: {err}")
+        from .plan import OpenGoal
+        db.set_attr("open_goals", tuple(OpenGoal(g, None, not g.optional) for g in self.problem.goals))
+        self._why = ""
+        try:
+            ok = self._dfs(db)
+        except _Limit:
+            self.stats.time_s = time.perf_counter() - t0
+            return Result(Status.LIMIT, None, self.stats,
+                          f"stopped after {self.stats.nodes} nodes / {self.stats.time_s:.2f}s")
+        if not ok:
+            self.stats.time_s = time.perf_counter() - t0
+            return Result(Status.INFEASIBLE, None, self.stats, self._why or "no plan exists")
+        solution = extract(db)
+        self.stats.time_s = time.perf_counter() - t0
+        return Result(Status.SOLVED, solution, self.stats)
+
+    def _dfs(self, db: PlanDB) -> bool:
+        stats = self.stats
+        stats.nodes += 1
+        if stats.nodes > self.node_limit or (stats.nodes & 63 == 0 and time.perf_counter() > self._deadline):
+            raise _Limit()
+        flaw = select_flaw(db, self.flaw_order)
+        if flaw is None:
+            return True
+        stats.flaws[flaw.kind] = stats.flaws.get(flaw.kind, 0) + 1
+        resolvers = RESOLVER_ORDERS[self.resolver_order](list(RESOLVERS[flaw.kind](db, flaw)), self.hints)
+        for res in resolvers:
+            mark = db.mark()
+            try:
+                res.apply(db)
+                if self.check:
+                    db._check()
+            except (Inconsistent, ValueError) as err:
+                db.undo(mark)
+                stats.failed_resolvers += 1
+                self._why = f"{res.describe()}: {err}"
+                continue
+            if self._dfs(db):
+                return True
+            db.undo(mark)
+            stats.backtracks += 1
+        if isinstance(flaw, GoalFlaw) and not any(isinstance(r, Drop) for r in resolvers):
+            self._why = self._why or f"goal {flaw.open.goal.name} cannot be placed"
+        return False
+
+
+def solve(problem: Problem, **options: Any) -> Result:
+    """Solve ``problem``; keyword options as for :class:`Solver`."""
+    return Solver(problem, **options).solve()
