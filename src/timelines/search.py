@@ -15,6 +15,7 @@ the node limit (cheap diversification for hard instances).
 
 from __future__ import annotations
 
+import random
 import time
 from dataclasses import dataclass, field
 from enum import Enum
@@ -100,7 +101,7 @@ class Solver:
     def __init__(self, problem: Problem, *, flaw_order: str = "most-constrained",
                  resolver_order: str = "earliest-finish", time_limit: float = 10.0,
                  node_limit: int = 200_000, hints: dict[str, Any] | None = None,
-                 check: bool = False):
+                 check: bool = False, seed: int | None = None):
         if flaw_order not in FLAW_ORDERS:
             raise ValueError(f"flaw_order {flaw_order!r} unknown; choose from {sorted(FLAW_ORDERS)}")
         if resolver_order not in RESOLVER_ORDERS:
@@ -113,6 +114,7 @@ class Solver:
         self.node_limit = node_limit
         self.hints = hints
         self.check = check
+        self._rng = random.Random(seed) if seed is not None else None
         self.stats = Stats()
         self._deadline = 0.0
 
@@ -152,7 +154,10 @@ class Solver:
         if flaw is None:
             return True
         stats.flaws[flaw.kind] = stats.flaws.get(flaw.kind, 0) + 1
-        resolvers = RESOLVER_ORDERS[self.resolver_order](list(RESOLVERS[flaw.kind](db, flaw)), self.hints)
+        candidates = list(RESOLVERS[flaw.kind](db, flaw))
+        if self._rng is not None:
+            self._rng.shuffle(candidates)  # the orders below are stable sorts: ties now random
+        resolvers = RESOLVER_ORDERS[self.resolver_order](candidates, self.hints)
         for res in resolvers:
             mark = db.mark()
             try:

@@ -1,0 +1,1 @@
+"""domain: the retirement-home day on the timelines engine."""

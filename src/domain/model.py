@@ -1,0 +1,267 @@
+"""The retirement-home day as a timeline problem.
+
+Timelines (times in integer seconds since midnight):
+
+* ``robot:<id>`` — a state variable whose state is the robot's location; moves
+  are its transitions (shortest corridor path / speed, rounded up); a battery
+  reservoir rides on it (every activity consumes, recharges produce, and after
+  every activity but a recharge the robot can still reach a charger).
+* ``user:<id>`` — the resident's attention, a unary resource: their
+  non-interruptible entries are facts on it, and every interaction (telepresence,
+  reminder, game) puts a token on it, so no two overlap.
+* ``station:<id>`` — a charging station, unary.
+* ``room:<location>`` — a games room, unary, with its closures as facts.
+
+Goals: one optional goal per request (a session; a game with a choice of
+players, each bringing a "play" token and a reminder goal), and one required
+"dock" goal per robot (be at a charger at the end of the day).  Where a resident
+is, and when they may be disturbed, becomes the windows of the options: this is
+how the schedule (the PDDL timed initial literals) enters the model.  The domain
+only builds this problem and reads the plan back; the engine decides everything.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+from timelines import Choose, Goal, Option, Problem, Relate, Reservoir, Transitions, Value
+
+from .scenario import Bingo, Robot, Scenario, Telepresence, User, Window, format_time
+
+INF = math.inf
+
+
+def sec(minutes: float) -> int:
+    """A time in minutes as integer seconds (times are exact to the second)."""
+    return int(round(minutes * 60))
+
+
+def dur(minutes: float) -> int:
+    """A duration in minutes as integer seconds, rounded up (never shorter)."""
+    return int(math.ceil(minutes * 60 - 1e-7))
+
+
+@dataclass
+class DayModel:
+    """The problem built from a scenario, with what reading the plan back needs."""
+
+    scenario: Scenario
+    problem: Problem
+    unservable: dict[str, str] = field(default_factory=dict)
+    charger_locations: tuple[str, ...] = ()
+
+
+# ---------------------------------------------------------------- availability
+def available_intervals(user: User, horizon: Window) -> list[tuple[float, float, str]]:
+    """Maximal ``(start, end, location)`` intervals (minutes) where ``user`` may be
+    interacted with at ``location``: outside every entry they are in their room;
+    inside an interruptible entry with a location, they are there."""
+    pieces: list[tuple[float, float, str | None]] = []
+    t = horizon.start
+    for e in user.schedule:
+        if e.start > t:
+            pieces.append((t, min(e.start, horizon.end), user.room))
+        if e.interruptible and e.location is not None:
+            pieces.append((max(e.start, horizon.start), min(e.end, horizon.end), e.location))
+        t = max(t, e.end)
+    if t < horizon.end:
+        pieces.append((t, horizon.end, user.room))
+    merged: list[tuple[float, float, str]] = []
+    for s, e, loc in pieces:
+        if e <= s or loc is None:
+            continue
+        if merged and merged[-1][1] == s and merged[-1][2] == loc:
+            merged[-1] = (merged[-1][0], e, loc)
+        else:
+            merged.append((s, e, loc))
+    return merged
+
+
+def free_intervals(user: User, horizon: Window) -> list[tuple[float, float]]:
+    """Maximal intervals with no non-interruptible entry (a player may join a game)."""
+    out: list[tuple[float, float]] = []
+    t = horizon.start
+    for e in user.schedule:
+        if e.interruptible:
+            continue
+        if e.start > t:
+            out.append((t, e.start))
+        t = max(t, e.end)
+    if t < horizon.end:
+        out.append((t, horizon.end))
+    return out
+
+
+def _clip(a: tuple[float, float], w: Window, length: float) -> tuple[float, float] | None:
+    s, e = max(a[0], w.start), min(a[1], w.end)
+    return (s, e) if e - s >= length - 1e-9 else None
+
+
+def _windows_text(ws: tuple[Window, ...]) -> str:
+    return ", ".join(f"{format_time(w.start)}-{format_time(w.end)}" for w in ws)
+
+
+# ---------------------------------------------------------------- timelines
+def _robot_timeline(p: Problem, s: Scenario, r: Robot, chargers: tuple[str, ...]) -> None:
+    speed = r.speed
+    rates = r.consumption
+
+    def travel(a: str, b: str) -> int | None:
+        d = s.travel_distance(a, b)
+        return None if d == INF else dur(d / speed)
+
+    def usage(value: Value, seconds: int) -> float:
+        if value.name == "recharge":
+            return r.recharge_rate * seconds / 60
+        rate = rates.get(value.name)
+        return -rate * seconds / 60 if rate else 0.0
+
+    def move_cost(a: str, b: str) -> float:
+        return -s.travel_distance(a, b) / speed * rates["move"]
+
+    def reserve(loc: str) -> float:
+        return min(s.travel_distance(loc, c) for c in chargers) / speed * rates["move"]
+
+    producers = tuple(
+        Option(f"robot:{r.id}", Value.of("recharge", station=st.id, location=st.location),
+               (0, INF), state=st.location,
+               subgoals=(Goal(f"charge:{r.id}:{st.id}", (
+                   Option(f"station:{st.id}", Value.of("charging", robot=r.id), (0, INF),
+                          relations=(Relate("equals"),)),)),))
+        for st in s.stations)
+    reservoir = Reservoir(r.battery, r.battery_min, r.battery_max, usage, move_cost, reserve,
+                          producers, rate=lambda v: r.recharge_rate / 60)
+    transitions = Transitions(travel, lambda a, b: Value.of("move", frm=a, to=b))
+    p.state_variable(f"robot:{r.id}", initial_state=r.location, transitions=transitions,
+                     reservoir=reservoir)
+    h0 = sec(s.horizon.start)
+    p.fact(f"init:{r.id}", f"robot:{r.id}", Value.of("start", location=r.location), h0, h0,
+           state=r.location)
+    h1 = sec(s.horizon.end)
+    p.goal(Goal(f"dock:{r.id}", tuple(
+        Option(f"robot:{r.id}", Value.of("dock", location=c), (0, 0), state=c, window=(h1, h1))
+        for c in chargers)))
+
+
+def _user_timeline(p: Problem, s: Scenario, u: User) -> None:
+    p.resource(f"user:{u.id}")
+    for i, e in enumerate(u.schedule):
+        if e.interruptible:
+            continue
+        start = max(sec(e.start), sec(s.horizon.start))
+        end = min(sec(e.end), sec(s.horizon.end))
+        if end > start:
+            p.fact(f"busy:{u.id}:{i}", f"user:{u.id}",
+                   Value.of("busy", activity=e.activity, location=e.location), start, end)
+
+
+def _room_timeline(p: Problem, s: Scenario, loc: str) -> None:
+    p.resource(f"room:{loc}")
+    info = s.room_info(loc)
+    if info is None:
+        return
+    for i, (w, reason) in enumerate(info.unavailable):
+        start, end = max(sec(w.start), sec(s.horizon.start)), min(sec(w.end), sec(s.horizon.end))
+        if end > start:
+            p.fact(f"closed:{loc}:{i}", f"room:{loc}", Value.of("closed", reason=reason), start, end)
+
+
+# ---------------------------------------------------------------- goals
+def _attention(name: str, uid: str, what: Value) -> Goal:
+    """The resident's attention held for exactly the master token's interval."""
+    return Goal(name, (Option(f"user:{uid}", what, (0, INF), relations=(Relate("equals"),)),))
+
+
+def _telepresence_goal(s: Scenario, req: Telepresence) -> Goal | str:
+    u = s.user(req.user)
+    length = req.duration
+    wins = s.windows_or_horizon(req.windows)
+    spans = [c for a in available_intervals(u, s.horizon) if a[2] == u.room
+             for w in wins if (c := _clip(a[:2], w, length)) is not None]
+    if not spans:
+        return (f"{u.id} is never in their room and free for {length:g} min inside "
+                f"{_windows_text(wins)}")
+    value = Value.of("telepresence", session=req.id, user=u.id, location=u.room)
+    options = tuple(
+        Option(f"robot:{r.id}", value, (dur(length), dur(length)), state=u.room,
+               window=(sec(a), sec(b)), label=f"{r.id}",
+               subgoals=(_attention(f"{req.id}:attention", u.id, value),))
+        for r in s.robots for a, b in spans)
+    return Goal(req.id, options, optional=True)
+
+
+def _player_bundle(s: Scenario, game: Bingo, uid: str) -> tuple[Goal, ...] | None:
+    u = s.user(uid)
+    play = tuple(Option(f"user:{uid}", Value.of("play", game=game.id), (0, INF),
+                        window=(sec(a), sec(b)), relations=(Relate("equals"),))
+                 for a, b in free_intervals(u, s.horizon) if b - a >= game.duration)
+    if not play:
+        return None
+    rd = dur(game.reminder_duration)
+    remind = tuple(
+        Option(f"robot:{r.id}",
+               value := Value.of("remind", user=uid, game=game.id, location=loc),
+               (rd, rd), state=loc, window=(sec(a), sec(b)),
+               relations=(Relate("before"),),
+               subgoals=(_attention(f"{game.id}:remind:{uid}:attention", uid, value),))
+        for r in s.robots for a, b, loc in available_intervals(u, s.horizon)
+        if b - a >= game.reminder_duration)
+    if not remind:
+        return None
+    return (Goal(f"{game.id}:play:{uid}", play), Goal(f"{game.id}:remind:{uid}", remind))
+
+
+def _free_in(u: User, s: Scenario, wins: tuple[Window, ...], length: float) -> float:
+    return sum(max(0.0, min(b, w.end) - max(a, w.start))
+               for a, b in free_intervals(u, s.horizon) for w in wins if b - a >= length)
+
+
+def _bingo_goal(s: Scenario, game: Bingo) -> Goal | str:
+    wins = s.windows_or_horizon(game.windows)
+    bundles = []
+    for uid in sorted(game.interested, key=lambda x: -_free_in(s.user(x), s, wins, game.duration)):
+        b = _player_bundle(s, game, uid)
+        if b is not None and _free_in(s.user(uid), s, wins, game.duration) > 0:
+            bundles.append((uid, b))
+    if len(bundles) < game.min_participants:
+        return (f"only {len(bundles)} of the interested residents are free for {game.duration:g} min "
+                f"inside {_windows_text(wins)} (at least {game.min_participants} needed)")
+    value = Value.of("bingo", game=game.id, location=game.location)
+    choose = Choose(f"{game.id}:players", tuple(bundles), game.min_participants,
+                    game.max_participants)
+    room = Goal(f"{game.id}:room", (Option(f"room:{game.location}", Value.of("game", game=game.id),
+                                           (0, INF), relations=(Relate("equals"),)),))
+    options = tuple(
+        Option(f"robot:{r.id}", value, (dur(game.duration), dur(game.duration)),
+               state=game.location, window=(sec(w.start), sec(w.end)), subgoals=(room,),
+               choose=choose, label=r.id)
+        for r in s.robots for w in wins)
+    return Goal(game.id, options, optional=True)
+
+
+def build(s: Scenario) -> DayModel:
+    """The timeline problem for a scenario. O(requests x robots x windows)."""
+    p = Problem((sec(s.horizon.start), sec(s.horizon.end)))
+    chargers = tuple(dict.fromkeys(st.location for st in s.stations))
+    model = DayModel(s, p, charger_locations=chargers)
+    for st in s.stations:
+        p.resource(f"station:{st.id}")
+    for r in s.robots:
+        _robot_timeline(p, s, r, chargers)
+    for u in s.users:
+        _user_timeline(p, s, u)
+    for loc in dict.fromkeys(g.location for g in s.bingo):
+        _room_timeline(p, s, loc)
+    for req in s.telepresence:
+        _add(model, req.id, _telepresence_goal(s, req))
+    for game in s.bingo:
+        _add(model, game.id, _bingo_goal(s, game))
+    return model
+
+
+def _add(model: DayModel, rid: str, goal: Goal | str) -> None:
+    if isinstance(goal, str):
+        model.unservable[rid] = goal
+    else:
+        model.problem.goal(goal)

@@ -1,0 +1,34 @@
+"""Planning a day: scenario -> timeline problem -> engine -> plan JSON."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Any
+
+from timelines import Result, solve
+
+from .model import DayModel, build
+from .readback import plan_dict
+from .scenario import Scenario
+
+
+@dataclass
+class DayPlan:
+    """The outcome of planning a day."""
+
+    model: DayModel
+    result: Result
+    plan: dict[str, Any]
+
+
+def plan_day(scenario: Scenario, *, time_limit: float = 10.0, seed: int | None = None,
+             flaw_order: str = "most-constrained", resolver_order: str = "earliest-finish",
+             hints: dict[str, Any] | None = None) -> DayPlan:
+    """Plan ``scenario``; the plan JSON follows formats.md."""
+    model = build(scenario)
+    result = solve(model.problem, time_limit=time_limit, seed=seed, flaw_order=flaw_order,
+                   resolver_order=resolver_order, hints=hints)
+    info = {"engine": "timelines", "status": result.status.value, **result.stats.as_dict()}
+    if result.explanation:
+        info["explanation"] = result.explanation
+    return DayPlan(model, result, plan_dict(model, result, info))

@@ -1,0 +1,96 @@
+"""Reading a solved day back into the plan JSON of formats.md.
+
+Engine times are seconds; the plan speaks minutes.  Every robot token becomes
+an activity (the start and dock markers are not activities); games and their
+players come from the game tokens and the players' choice; requests the engine
+dropped, and those the model found unservable, go to ``unscheduled``.
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+from timelines import PlannedToken, Result
+
+from .model import DayModel
+from .scenario import format_time
+
+ACTIVITY_KINDS = ("move", "telepresence", "remind", "bingo", "recharge")
+
+
+def _minutes(seconds: float) -> float:
+    return round(seconds / 60.0, 6)
+
+
+def _activity(tok: PlannedToken, robot: str) -> dict[str, Any]:
+    v = tok.value
+    act: dict[str, Any] = {"robot": robot, "kind": v.name,
+                           "start": _minutes(tok.start), "end": _minutes(tok.end)}
+    if v.name == "move":
+        act["from"], act["to"] = v.get("frm"), v.get("to")
+    else:
+        act["location"] = v.get("location")
+    for key in ("session", "user", "game", "station"):
+        if v.get(key) is not None:
+            act[key] = v.get(key)
+    act["earliest_start"] = _minutes(tok.earliest_start)
+    act["latest_start"] = _minutes(tok.latest_start)
+    if tok.level_before is not None:
+        act["battery_before"] = round(tok.level_before, 6)
+        act["battery_after"] = round(tok.level_after, 6)
+    return act
+
+
+def plan_dict(model: DayModel, result: Result, planner_info: dict[str, Any]) -> dict[str, Any]:
+    """The plan JSON for a solved (or partly solved) day."""
+    s = model.scenario
+    plan: dict[str, Any] = {"scenario": s.name, "planner": planner_info,
+                            "activities": [], "games": [], "unscheduled": []}
+    sol = result.solution
+    if sol is None:
+        for req in [t.id for t in s.telepresence] + [g.id for g in s.bingo]:
+            why = model.unservable.get(req, f"no plan: {result.explanation}")
+            plan["unscheduled"].append({"request": req, "reason": why})
+        return plan
+    acts = []
+    for r in s.robots:
+        for tok in sol.timelines[f"robot:{r.id}"]:
+            if tok.value.name in ACTIVITY_KINDS and not (tok.transition and tok.start == tok.end):
+                acts.append(_activity(tok, r.id))
+    acts.sort(key=lambda a: (a["start"], a["robot"]))
+    for i, a in enumerate(acts, 1):
+        plan["activities"].append({"id": f"a{i}", **a})
+    for game in s.bingo:
+        played = [a for a in acts if a["kind"] == "bingo" and a.get("game") == game.id]
+        if played:
+            a = played[0]
+            taken = sol.decisions.get(f"{game.id}:players#taken", ())
+            plan["games"].append({"id": game.id, "start": a["start"], "end": a["end"],
+                                  "facilitator": a["robot"], "location": a["location"],
+                                  "participants": list(taken)})
+    dropped = dict(sol.dropped)
+    for req in [t for t in s.telepresence] + [g for g in s.bingo]:
+        if req.id in model.unservable:
+            plan["unscheduled"].append({"request": req.id, "reason": model.unservable[req.id]})
+        elif req.id in dropped:
+            plan["unscheduled"].append({"request": req.id, "reason": _drop_reason(model, req.id)})
+    return plan
+
+
+def _drop_reason(model: DayModel, rid: str) -> str:
+    s = model.scenario
+    for t in s.telepresence:
+        if t.id == rid:
+            wins = ", ".join(f"{format_time(w.start)}-{format_time(w.end)}"
+                             for w in s.windows_or_horizon(t.windows))
+            return (f"no robot can be with {t.user} in their room for {t.duration:g} min inside "
+                    f"{wins} while they are free: the robots are busy, cannot get there in time, "
+                    "or would run short of battery")
+    for g in s.bingo:
+        if g.id == rid:
+            wins = ", ".join(f"{format_time(w.start)}-{format_time(w.end)}"
+                             for w in s.windows_or_horizon(g.windows))
+            return (f"no time inside {wins} when {g.location} is open, a robot can facilitate "
+                    f"and at least {g.min_participants} interested residents are free and can be "
+                    "reminded beforehand")
+    return "could not be placed"
