@@ -45,11 +45,22 @@ Flaw = Union[ReservoirFlaw, ChoiceFlaw, GoalFlaw]
 
 
 def reservoir_flaws(db: PlanDB) -> list[ReservoirFlaw]:
-    """The first violation on each timeline that carries a reservoir."""
+    """The first violation on each timeline that carries a reservoir.
+
+    Levels depend only on a timeline's sequence, so each result is cached under
+    the timeline's stamp: a node re-evaluates only the timelines it changed.
+    """
     out = []
+    cache = db.cache
     for tl in db.timelines.values():
-        if tl.spec.reservoir is not None:
+        if tl.spec.reservoir is None:
+            continue
+        hit = cache.get(tl.name)
+        if hit is not None and hit[0] == tl.stamp:
+            v = hit[1]
+        else:
             v = first_violation(tl)
-            if v is not None:
-                out.append(ReservoirFlaw(v))
+            cache[tl.name] = (tl.stamp, v)
+        if v is not None:
+            out.append(ReservoirFlaw(v))
     return out

@@ -54,6 +54,7 @@ class TimelineState:
 
     spec: TimelineSpec
     lanes: list[Lane]
+    stamp: int = 0  # changes whenever a lane changes; unique per content (see PlanDB.insert)
 
     @property
     def name(self) -> str:
@@ -131,6 +132,8 @@ class PlanDB:
         self.dropped: tuple[tuple[str, str], ...] = ()
         self.decisions: dict[str, Any] = {}
         self._trail: list[Callable[[], None]] = []
+        self._stamps = 0
+        self.cache: dict[str, tuple[int, Any]] = {}  # timeline -> (stamp, derived data)
 
     # ------------------------------------------------------------------ undo
     def mark(self) -> DBMark:
@@ -203,7 +206,14 @@ class PlanDB:
                                              else prev_state(seq, pos, tl), nxt.state))
         seq.insert(pos, tok)
         tok.lane = lane
-        self._trail.append(lambda: seq.pop(pos))
+        old_stamp = tl.stamp
+        self._stamps += 1
+        tl.stamp = self._stamps
+
+        def back() -> None:
+            seq.pop(pos)
+            tl.stamp = old_stamp
+        self._trail.append(back)
 
     def order(self, a: Token, b: Token, gap: int) -> None:
         """Post ``a.end + gap <= b.start``."""

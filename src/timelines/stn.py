@@ -194,7 +194,8 @@ class STN:
         self._check_tp(v, "v")
         if u == v:
             return 0
-        pot, succ = self._pot, self._succ
+        p, succ = self._p, self._succ
+        pu, pv = p(u), p(v)
         dist: dict[int, float] = {u: 0}
         heap = [(0, u)]
         done: set[int] = set()
@@ -203,11 +204,11 @@ class STN:
             if x in done:
                 continue
             if x == v:
-                return red - pot[u] + pot[v]
+                return red - pu + pv
             done.add(x)
-            px = pot[x]
+            px = p(x)
             for y, w in succ[x].items():
-                r = red + w + px - pot[y]
+                r = red + w + px - p(y)
                 if r < dist.get(y, INF):
                     dist[y] = r
                     heapq.heappush(heap, (r, y))
@@ -283,99 +284,155 @@ class STN:
         if not 0 <= tp < len(self._succ):
             raise ValueError(f"{arg} = {tp} is not a timepoint of this STN (it has {len(self._succ)})")
 
+    def _p(self, x: int) -> float:
+        """The potential of ``x``: its latest time when bounded, else ``_pot[x]``."""
+        lx = self._lat[x]
+        return lx if lx != INF else self._pot[x]
+
     def _add_edge(self, u: int, v: int, w: float) -> None:
-        """Add edge ``u -> v`` (``t(v) - t(u) <= w``) and propagate. Trails changes."""
+        """Add edge ``u -> v`` (``t(v) - t(u) <= w``) and propagate. Trails changes.
+
+        Raises :class:`Inconsistent` after trailing some changes: the caller
+        (:meth:`add_constraint`) undoes them.
+        """
         old = self._succ[u].get(v)
         if old is not None and old <= w:
             return
-        self._repair_potential(u, v, w)
         self._trail.append((_EDGE, u, v, old))
         self._succ[u][v] = w
         self._pred[v][u] = w
         if self._lat[u] != INF:
-            self._propagate(v, self._lat[u] + w, self._lat, self._succ, _LAT, forward=True)
+            self._lower_latest(u, v, w)
+        else:
+            delta = self._p(v) - (self._pot[u] + w)
+            if delta > 0:
+                self._raise_potential(u, delta, stop=v, edge=(u, v, w))
         if self._ear[v] != INF:
-            self._propagate(u, self._ear[v] + w, self._ear, self._pred, _EAR, forward=False)
+            self._lower_earliest(u, self._ear[v] + w)
 
-    def _repair_potential(self, u: int, v: int, w: float) -> None:
-        """Lower ``pot`` from ``v`` so that ``u -> v`` holds; raise on a cycle.
+    def _lower_latest(self, u: int, v: int, w: float) -> None:
+        """Propagate latest times from ``v`` after adding ``u -> v``.
 
-        Dijkstra over reduced weights of the old graph (all >= 0), keyed by how
-        much each label drops; reaching ``u`` means a negative cycle.  On failure
-        every change to ``pot`` is reverted.
+        Dijkstra keyed by ``lat_new - P_old`` (reduced distances; ``P_old`` is a
+        feasible potential of the old graph).  Improving ``lat[u]`` again means a
+        negative cycle through the new edge (Cesta & Oddi).  O(k log k) for the k
+        timepoints whose latest time drops.
         """
-        pot, succ = self._pot, self._succ
-        delta = pot[v] - (pot[u] + w)
-        if delta <= 0:
+        lat, succ, trail = self._lat, self._succ, self._trail
+        value = lat[u] + w
+        if value >= lat[v]:
             return
-        saved: dict[int, float] = {}
+        p_old: dict[int, float] = {v: self._p(v)}
+        newly = [v] if lat[v] == INF else []
         parent: dict[int, int] = {v: u}
-        # key: -(amount by which the node's potential must drop)
-        heap = [(-delta, v)]
-        best = {v: delta}
+        trail.append((_LAT, v, lat[v]))
+        lat[v] = value
+        heap = [(value - p_old[v], v)]
+        while heap:
+            key, x = heapq.heappop(heap)
+            lx = lat[x]
+            if key != lx - p_old[x]:
+                continue
+            for y, wy in succ[x].items():
+                cand = lx + wy
+                if cand < lat[y]:
+                    if y == u:
+                        parent[u] = x
+                        raise Inconsistent(self._cycle_from(u, v, w, parent), self._cycle_names(parent))
+                    if y not in p_old:
+                        p_old[y] = self._p(y)
+                        if lat[y] == INF:
+                            newly.append(y)
+                    trail.append((_LAT, y, lat[y]))
+                    lat[y] = cand
+                    parent[y] = x
+                    heapq.heappush(heap, (cand - p_old[y], y))
+        # Timepoints that just became bounded now use lat as potential: keep the
+        # edges into them from unbounded timepoints satisfied (rare).
+        pot, pred = self._pot, self._pred
+        for x in newly:
+            for z, wz in pred[x].items():
+                if lat[z] == INF and lat[x] > pot[z] + wz:
+                    self._raise_potential(z, lat[x] - (pot[z] + wz), stop=-1, edge=(z, x, wz))
+
+    def _raise_potential(self, start: int, delta: float, stop: int,
+                         edge: tuple[int, int, float]) -> None:
+        """Raise ``_pot`` from ``start`` backward over in-edges (all unbounded
+        timepoints) until every edge holds; reaching ``stop`` is a negative cycle.
+
+        Dijkstra, largest raise first.  On failure ``_pot`` is restored.
+        """
+        pot, pred = self._pot, self._pred
+        saved: dict[int, float] = {}
+        parent: dict[int, int] = {start: stop}
+        best = {start: delta}
+        heap = [(-delta, start)]
         while heap:
             neg, x = heapq.heappop(heap)
-            drop = -neg
-            if best.get(x, 0) > drop or x in saved:
+            change = -neg
+            if x in saved or best[x] > change:
                 continue
-            if x == u:
-                for y, p in saved.items():
-                    pot[y] = p
-                raise Inconsistent(self._cycle(u, v, w, parent), self._cycle_names(parent))
+            if x == stop:
+                for y, old in saved.items():
+                    pot[y] = old
+                u, v, w = edge
+                path = [v]
+                while path[-1] != u:
+                    path.append(parent[path[-1]])
+                cycle = [(u, v, w)] + [(a, b, self._succ[a][b]) for a, b in zip(path, path[1:])]
+                raise Inconsistent(cycle, self._cycle_names(parent))
             saved[x] = pot[x]
-            pot[x] = pot[x] - drop
-            px = pot[x]
-            for y, wy in succ[x].items():
+            px = pot[x] = pot[x] + change
+            for y, wy in pred[x].items():
                 if y in saved:
                     continue
-                need = pot[y] - (px + wy)
+                need = px - wy - self._p(y)
                 if need > 0 and need > best.get(y, 0):
                     best[y] = need
                     parent[y] = x
                     heapq.heappush(heap, (-need, y))
 
-    def _cycle(self, u: int, v: int, w: float, parent: dict[int, int]) -> list[tuple[int, int, float]]:
-        """The cycle ``u -> v -> ... -> u`` found through ``parent`` links."""
+    def _cycle_from(self, u: int, v: int, w: float, parent: dict[int, int]) -> list[tuple[int, int, float]]:
+        """The cycle ``u -> v -> ... -> u`` through forward ``parent`` links."""
         path = [u]
-        x = u
+        x = parent[u]
         while x != v:
-            x = parent[x]
             path.append(x)
+            x = parent[x]
+        path.append(v)
         path.reverse()  # v ... u
-        edges = [(u, v, w)]
-        for a, b in zip(path, path[1:]):
-            edges.append((a, b, self._succ[a][b]))
-        return edges
+        return [(u, v, w)] + [(a, b, self._succ[a][b]) for a, b in zip(path, path[1:])]
 
     def _cycle_names(self, parent: dict[int, int]) -> dict[int, str]:
         nodes = set(parent) | set(parent.values())
+        nodes.discard(-1)
         return {x: self._names[x] for x in nodes}
 
-    def _propagate(self, start: int, value: float, label: list[float],
-                   adj: list[dict[int, float]], tag: int, forward: bool) -> None:
-        """Lower ``label`` from ``start`` (to ``value``) along ``adj``; trail changes.
+    def _lower_earliest(self, start: int, value: float) -> None:
+        """Propagate ``ear`` (minus earliest times) backward from ``start``.
 
-        Dijkstra keyed by reduced labels (``label - pot`` forward, ``label + pot``
-        backward), which are monotone along non-negative reduced weights.
+        Dijkstra keyed by ``ear + P`` (monotone over non-negative reduced
+        weights).  Cannot fail: consistency was settled by the latest-time pass
+        or the potential.  Trails changes.
         """
-        if value >= label[start]:
+        ear, pred, trail = self._ear, self._pred, self._trail
+        if value >= ear[start]:
             return
-        pot, trail = self._pot, self._trail
-        sign = -1 if forward else 1
-        trail.append((tag, start, label[start]))
-        label[start] = value
-        heap = [(value + sign * pot[start], start)]
+        p = self._p
+        trail.append((_EAR, start, ear[start]))
+        ear[start] = value
+        heap = [(value + p(start), start)]
         while heap:
             key, x = heapq.heappop(heap)
-            lx = label[x]
-            if key != lx + sign * pot[x]:
+            ex = ear[x]
+            if key != ex + p(x):
                 continue
-            for y, w in adj[x].items():
-                cand = lx + w
-                if cand < label[y]:
-                    trail.append((tag, y, label[y]))
-                    label[y] = cand
-                    heapq.heappush(heap, (cand + sign * pot[y], y))
+            for y, wy in pred[x].items():
+                cand = ex + wy
+                if cand < ear[y]:
+                    trail.append((_EAR, y, ear[y]))
+                    ear[y] = cand
+                    heapq.heappush(heap, (cand + p(y), y))
 
     # --------------------------------------------------------------- checking
     def _check(self) -> None:
@@ -386,7 +443,7 @@ class STN:
         for u in range(n):
             for v, w in self._succ[u].items():
                 assert self._pred[v][u] == w, f"pred/succ disagree on {u}->{v}"
-                assert self._pot[v] <= self._pot[u] + w, f"potential violates {u}->{v}"
+                assert self._p(v) <= self._p(u) + w, f"potential violates {u}->{v}"
                 assert self._lat[v] <= self._lat[u] + w, f"latest not propagated over {u}->{v}"
                 assert self._ear[u] <= self._ear[v] + w, f"earliest not propagated over {u}->{v}"
             for v in self._pred[u]:
