@@ -238,7 +238,8 @@ def choice_resolvers(db: PlanDB, flaw: ChoiceFlaw) -> Iterator[Resolver]:
 
 
 def reservoir_resolvers(db: PlanDB, flaw: ReservoirFlaw) -> Iterator[Resolver]:
-    """Insert a producer in a gap at or before the shortfall, latest gap first.
+    """Insert a producer in a gap at or before the shortfall, latest gap first
+    (any gap after the timeline's first token: an earlier refill may be needed).
 
     The producer lasts long enough to refill to the maximum from the level it
     would start at (after travelling to it), or at least to cover the deficit.
@@ -248,14 +249,7 @@ def reservoir_resolvers(db: PlanDB, flaw: ReservoirFlaw) -> Iterator[Resolver]:
     res = tl.spec.reservoir
     assert res is not None
     seq = tl.lanes[0].tokens
-    by_index: dict[int, float] = {}
-    for st in v.steps:
-        by_index.setdefault(st.index, st.before)
-    last_producer = max((i for i, t in enumerate(seq) if t.option is not None
-                         and any(t.option is p for p in res.producers)), default=-1)
-    for pos in range(v.step.index, max(last_producer, 0), -1):
-        if pos < len(seq) and seq[pos].fixed and pos == 0:
-            continue
+    for pos in range(v.step.index, 0, -1):
         level = _level_before(v, pos)
         for opt in res.producers:
             rate = res.rate(opt.value)

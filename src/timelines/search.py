@@ -2,15 +2,19 @@
 
 Depth-first search with chronological backtracking through database marks
 (STN checkpoints + the plan trail).  Flaw selection is fixed in its classes —
-reservoir shortfalls, open choices, goals posted by a placed token (slaves),
-other required goals, then optional goals — and a named heuristic picks inside
+goals posted by a placed token (slaves: they fail fast), reservoir shortfalls,
+open choices, other required goals, then optional goals — and a named heuristic picks inside
 the goal classes.  Resolver order is a named heuristic too.  Limits on time and
 nodes end the search with :attr:`Status.LIMIT` and the best plan so far is not
 returned (a partial plan is not a plan); optional goals that cannot be placed
 are dropped with a reason instead of failing the whole problem.
 
-Restarts: ``restarts=k`` retries with the flaw heuristics in turn when a run hits
-the node limit (cheap diversification for hard instances).
+Bounded backtracking: an optional goal whose subtree has already cost
+``goal_backtracks`` backtracks skips its remaining placements and is dropped;
+any other flaw gives up after ``node_backtracks`` backtracks below it (the
+decision above then moves instead).  Each node's subtree is thus bounded and one
+hard request cannot make the whole day thrash.  Both limits trade completeness for predictability; set
+them to ``math.inf`` for a complete search.
 """
 
 from __future__ import annotations
@@ -21,11 +25,11 @@ from dataclasses import dataclass, field
 from enum import Enum
 from typing import Any
 
-from .flaws import ChoiceFlaw, Flaw, GoalFlaw, reservoir_flaws
+from .flaws import ChoiceFlaw, Flaw, GoalFlaw, ReservoirFlaw, reservoir_flaws
 from .heuristics import FLAW_ORDERS, RESOLVER_ORDERS
 from .plan import PlanDB
 from .problem import Problem
-from .resolvers import RESOLVERS, Drop
+from .resolvers import RESOLVERS, Drop, Place, Produce
 from .solution import Solution, extract
 from .stn import Inconsistent
 
@@ -77,15 +81,15 @@ def select_flaw(db: PlanDB, flaw_order: str) -> Flaw | None:
 
     O(timelines with reservoirs x their length + open goals).
     """
+    pick = FLAW_ORDERS[flaw_order]
+    slaves = [GoalFlaw(g) for g in db.open_goals if g.required and g.master is not None]
+    if slaves:
+        return pick(db, slaves)
     res = reservoir_flaws(db)
     if res:
         return res[0]
     if db.choices:
         return ChoiceFlaw(db.choices[0])
-    pick = FLAW_ORDERS[flaw_order]
-    slaves = [GoalFlaw(g) for g in db.open_goals if g.required and g.master is not None]
-    if slaves:
-        return pick(db, slaves)
     required = [GoalFlaw(g) for g in db.open_goals if g.required]
     if required:
         return pick(db, required)
@@ -101,7 +105,7 @@ class Solver:
     def __init__(self, problem: Problem, *, flaw_order: str = "most-constrained",
                  resolver_order: str = "earliest-finish", time_limit: float = 10.0,
                  node_limit: int = 200_000, hints: dict[str, Any] | None = None,
-                 check: bool = False, seed: int | None = None):
+                 check: bool = False, seed: int | None = None, goal_backtracks: int = 60, node_backtracks: int = 8):
         if flaw_order not in FLAW_ORDERS:
             raise ValueError(f"flaw_order {flaw_order!r} unknown; choose from {sorted(FLAW_ORDERS)}")
         if resolver_order not in RESOLVER_ORDERS:
@@ -114,6 +118,8 @@ class Solver:
         self.node_limit = node_limit
         self.hints = hints
         self.check = check
+        self.goal_backtracks = goal_backtracks
+        self.node_backtracks = node_backtracks
         self._rng = random.Random(seed) if seed is not None else None
         self.stats = Stats()
         self._deadline = 0.0
@@ -132,6 +138,8 @@ class Solver:
         from .plan import OpenGoal
         db.set_attr("open_goals", tuple(OpenGoal(g, None, not g.optional) for g in self.problem.goals))
         self._why = ""
+        self._path: list[str | None] = []
+        self._jump: int | None = None
         try:
             ok = self._dfs(db)
         except _Limit:
@@ -145,7 +153,7 @@ class Solver:
         self.stats.time_s = time.perf_counter() - t0
         return Result(Status.SOLVED, solution, self.stats)
 
-    def _dfs(self, db: PlanDB) -> bool:
+    def _dfs(self, db: PlanDB, depth: int = 0) -> bool:
         stats = self.stats
         stats.nodes += 1
         if stats.nodes > self.node_limit or (stats.nodes & 63 == 0 and time.perf_counter() > self._deadline):
@@ -158,7 +166,15 @@ class Solver:
         if self._rng is not None:
             self._rng.shuffle(candidates)  # the orders below are stable sorts: ties now random
         resolvers = RESOLVER_ORDERS[self.resolver_order](candidates, self.hints)
+        budget_from = stats.backtracks
+        optional = isinstance(flaw, GoalFlaw) and flaw.open.goal.optional
+        tried = False
         for res in resolvers:
+            spent = stats.backtracks - budget_from
+            if optional and not isinstance(res, Drop) and spent > self.goal_backtracks:
+                continue  # this optional goal has cost enough: go straight to Drop
+            if not optional and spent > self.node_backtracks:
+                break  # the failure is rarely about this choice: let the decision above move
             mark = db.mark()
             try:
                 res.apply(db)
@@ -169,13 +185,40 @@ class Solver:
                 stats.failed_resolvers += 1
                 self._why = f"{res.describe()}: {err}"
                 continue
-            if self._dfs(db):
+            tried = True
+            self._path.append(_changed_timeline(res))
+            ok = self._dfs(db, depth + 1)
+            self._path.pop()
+            if ok:
                 return True
             db.undo(mark)
             stats.backtracks += 1
+            if self._jump is not None:
+                if self._jump < depth:
+                    return False  # back-jumping over this node: its choice is not the culprit
+                self._jump = None
+        if isinstance(flaw, ReservoirFlaw):
+            self._jump = self._culprit(flaw.violation.timeline, depth)
         if isinstance(flaw, GoalFlaw) and not any(isinstance(r, Drop) for r in resolvers):
             self._why = self._why or f"goal {flaw.open.goal.name} cannot be placed"
         return False
+
+    def _culprit(self, timeline: str, depth: int) -> int | None:
+        """The deepest ancestor whose decision changed ``timeline`` (a reservoir
+        that cannot be refilled is that decision's fault, not the latest one's)."""
+        for d in range(min(depth, len(self._path)) - 1, -1, -1):
+            if self._path[d] == timeline:
+                return d
+        return None
+
+
+def _changed_timeline(res: Any) -> str | None:
+    """The timeline a resolver puts a token on (for back-jumping)."""
+    if isinstance(res, Place):
+        return res.option.timeline
+    if isinstance(res, Produce):
+        return res.timeline
+    return None
 
 
 def solve(problem: Problem, **options: Any) -> Result:
