@@ -19,7 +19,7 @@ from .problem import (
     Transitions,
     Value,
 )
-from .search import Result, Solver, Stats, Status, solve
+from .search import Result, Solver, Stats, Status, resolve, solve
 from .solution import PlannedToken, Solution
 from .stn import STN, Inconsistent, Mark
 from .heuristics import FLAW_ORDERS, RESOLVER_ORDERS
@@ -28,7 +28,7 @@ __all__ = [
     "STN", "Inconsistent", "Mark", "TimelinesError", "ModelError",
     "Problem", "Goal", "Option", "Choose", "Relate", "Reservoir", "Transitions", "Value",
     "Fact", "TimelineSpec", "RELATIONS",
-    "solve", "Solver", "Result", "Status", "Stats", "Solution", "PlannedToken",
+    "solve", "resolve", "Solver", "Result", "Status", "Stats", "Solution", "PlannedToken",
     "FLAW_ORDERS", "RESOLVER_ORDERS",
 ]
 __version__ = "0.1.0"

@@ -131,6 +131,7 @@ class PlanDB:
         self.choices: tuple[OpenChoice, ...] = ()
         self.dropped: tuple[tuple[str, str], ...] = ()
         self.decisions: dict[str, Any] = {}
+        self.pins: dict[str, int] = {}  # goal name -> start time it must keep (re-solving)
         self._trail: list[Callable[[], None]] = []
         self._stamps = 0
         self.cache: dict[str, tuple[int, Any]] = {}  # timeline -> (stamp, derived data)

@@ -47,6 +47,9 @@ class Place:
                 db.stn.add_constraint(db.stn.origin, tok.end, -INF, hi)
         for rel in opt.relations:
             db.relate(tok, rel, self.open.master)
+        pin = db.pins.get(goal.name)
+        if pin is not None:
+            db.stn.add_constraint(db.stn.origin, tok.start, pin, pin)
         db.insert(tok, self.lane, self.pos)
         finish_goal(db, self.open, tok)
         db.set_decision(goal.name, (self.option_index, opt.timeline, self.lane,

@@ -105,6 +105,7 @@ class Solver:
     def __init__(self, problem: Problem, *, flaw_order: str = "most-constrained",
                  resolver_order: str = "earliest-finish", time_limit: float = 10.0,
                  node_limit: int = 200_000, hints: dict[str, Any] | None = None,
+                 pins: dict[str, int] | None = None,
                  check: bool = False, seed: int | None = None, goal_backtracks: int = 60, node_backtracks: int = 8):
         if flaw_order not in FLAW_ORDERS:
             raise ValueError(f"flaw_order {flaw_order!r} unknown; choose from {sorted(FLAW_ORDERS)}")
@@ -117,6 +118,7 @@ class Solver:
         self.time_limit = time_limit
         self.node_limit = node_limit
         self.hints = hints
+        self.pins = dict(pins or {})
         self.check = check
         self.goal_backtracks = goal_backtracks
         self.node_backtracks = node_backtracks
@@ -129,6 +131,7 @@ class Solver:
         t0 = time.perf_counter()
         self._deadline = t0 + self.time_limit
         db = PlanDB(self.problem)
+        db.pins = self.pins
         try:
             for fact in self.problem.facts:
                 db.add_fact(fact)
@@ -224,3 +227,21 @@ def _changed_timeline(res: Any) -> str | None:
 def solve(problem: Problem, **options: Any) -> Result:
     """Solve ``problem``; keyword options as for :class:`Solver`."""
     return Solver(problem, **options).solve()
+
+
+def resolve(problem: Problem, previous: Solution, *, keep: Any = (), **options: Any) -> Result:
+    """Solve ``problem`` again, starting from the plan ``previous``.
+
+    ``problem`` is the changed problem (goals added or withdrawn, new facts —
+    e.g. what has happened, or a token that failed).  Every decision of
+    ``previous`` is replayed first (as resolver hints), so what still works is
+    kept and search is only spent where the change bites; goals named in
+    ``keep`` (activities under way or done) are pinned at their previous start.
+    Cost: about one node per goal when nothing conflicts.
+    """
+    pins = {}
+    for name in keep:
+        tok = previous.token(name)
+        pins[name] = int(tok.start)
+    hints = {**previous.hints(), **options.pop("hints", {})}
+    return Solver(problem, hints=hints, pins=pins, **options).solve()
