@@ -2,25 +2,26 @@
 PY ?= python3
 VENV := .venv
 BIN := $(VENV)/bin
-SCENARIO ?= ../shared/scenarios/paper-day.json
-EXAMPLE_DAY := $(if $(wildcard $(SCENARIO)),$(SCENARIO),examples/paper-day.json)
+DAY ?= examples/paper-day.json
 
 .PHONY: run test bench clean
 
-$(BIN)/activate: pyproject.toml
+$(BIN)/timelines: pyproject.toml
 	$(PY) -m venv $(VENV)
-	$(BIN)/pip install --quiet --upgrade pip
-	$(BIN)/pip install --quiet -e '.[test]'
-	touch $(BIN)/activate
+	$(BIN)/python -m pip install --quiet --upgrade pip
+	$(BIN)/python -m pip install --quiet -e '.[test]'
+	touch $(BIN)/timelines
 
-run: $(BIN)/activate
-	$(BIN)/timelines plan $(EXAMPLE_DAY) -o plan.json --gantt plan.html
+run: $(BIN)/timelines
+	$(BIN)/timelines plan $(DAY) -o plan.json --gantt plan.html
 
-test: $(BIN)/activate
+test: $(BIN)/timelines
 	$(BIN)/python -m pytest
 
-bench: $(BIN)/activate
+bench: $(BIN)/timelines
 	$(BIN)/python benchmarks/stn.py
+	$(BIN)/python benchmarks/engine.py
+	$(BIN)/python benchmarks/day.py
 
 clean:
 	rm -rf $(VENV) plan.json plan.html
