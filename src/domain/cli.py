@@ -188,8 +188,9 @@ def build_parser() -> argparse.ArgumentParser:
                     help="break heuristic ties at random with this seed (default: deterministic)")
     pl.add_argument("--flaw-order", choices=sorted(FLAW_ORDERS), default="most-constrained",
                     help="which open goal to work on first (default most-constrained)")
-    pl.add_argument("--resolver-order", choices=sorted(RESOLVER_ORDERS), default="earliest-finish",
-                    help="which placement to try first (default earliest-finish)")
+    pl.add_argument("--resolver-order", choices=sorted(RESOLVER_ORDERS), default="balance",
+                    help="which placement to try first (default balance: earliest finish, "
+                         "preferring less loaded robots)")
     pl.set_defaults(func=cmd_plan)
 
     va = sub.add_parser("validate", help="check a plan against a scenario",

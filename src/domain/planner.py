@@ -22,7 +22,7 @@ class DayPlan:
 
 
 def plan_day(scenario: Scenario, *, time_limit: float = 10.0, seed: int | None = None,
-             flaw_order: str = "most-constrained", resolver_order: str = "earliest-finish",
+             flaw_order: str = "most-constrained", resolver_order: str = "balance",
              hints: dict[str, Any] | None = None) -> DayPlan:
     """Plan ``scenario``; the plan JSON follows formats.md."""
     model = build(scenario)
