@@ -13,9 +13,9 @@ import json
 import os
 import sys
 import tempfile
-from dataclasses import asdict
+from collections.abc import Sequence
 from pathlib import Path
-from typing import Any, Sequence
+from typing import Any
 
 from timelines import FLAW_ORDERS, RESOLVER_ORDERS
 

@@ -35,11 +35,11 @@ import networkx as nx
 from pydantic import BaseModel, ConfigDict, Field, ValidationError
 
 __all__ = [
-    "Bingo",
     "CONSUMPTION_KEYS",
     "DEFAULT_REMINDER_DURATION",
-    "RoomInfo",
+    "Bingo",
     "Robot",
+    "RoomInfo",
     "Scenario",
     "ScenarioError",
     "ScheduleEntry",

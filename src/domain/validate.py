@@ -30,8 +30,9 @@ import math
 import os
 import re
 from collections import defaultdict
+from collections.abc import Iterable, Mapping, Sequence
 from dataclasses import dataclass, field
-from typing import Any, Iterable, Mapping, Sequence
+from typing import Any
 
 EPS = 1e-6
 """Tolerance for time comparisons, in minutes."""

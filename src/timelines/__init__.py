@@ -6,6 +6,7 @@ design section for the representation and the search loop.
 """
 
 from .errors import ModelError, TimelinesError
+from .heuristics import FLAW_ORDERS, RESOLVER_ORDERS
 from .problem import (
     RELATIONS,
     Choose,
@@ -22,13 +23,33 @@ from .problem import (
 from .search import Result, Solver, Stats, Status, resolve, solve
 from .solution import PlannedToken, Solution
 from .stn import STN, Inconsistent, Mark
-from .heuristics import FLAW_ORDERS, RESOLVER_ORDERS
 
 __all__ = [
-    "STN", "Inconsistent", "Mark", "TimelinesError", "ModelError",
-    "Problem", "Goal", "Option", "Choose", "Relate", "Reservoir", "Transitions", "Value",
-    "Fact", "TimelineSpec", "RELATIONS",
-    "solve", "resolve", "Solver", "Result", "Status", "Stats", "Solution", "PlannedToken",
-    "FLAW_ORDERS", "RESOLVER_ORDERS",
+    "FLAW_ORDERS",
+    "RELATIONS",
+    "RESOLVER_ORDERS",
+    "STN",
+    "Choose",
+    "Fact",
+    "Goal",
+    "Inconsistent",
+    "Mark",
+    "ModelError",
+    "Option",
+    "PlannedToken",
+    "Problem",
+    "Relate",
+    "Reservoir",
+    "Result",
+    "Solution",
+    "Solver",
+    "Stats",
+    "Status",
+    "TimelineSpec",
+    "TimelinesError",
+    "Transitions",
+    "Value",
+    "resolve",
+    "solve",
 ]
 __version__ = "0.1.0"

@@ -9,7 +9,8 @@ sorts resolvers in the order the search tries them.
 
 from __future__ import annotations
 
-from typing import Any, Callable, Sequence
+from collections.abc import Callable, Sequence
+from typing import Any
 
 from .flaws import GoalFlaw
 from .plan import INF, PlanDB

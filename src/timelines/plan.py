@@ -13,8 +13,9 @@ search cheap chronological backtracking.
 
 from __future__ import annotations
 
+from collections.abc import Callable, Hashable
 from dataclasses import dataclass, field
-from typing import Any, Callable, Hashable
+from typing import Any
 
 from .problem import INF, Fact, Goal, Option, Problem, Relate, TimelineSpec, Value
 from .stn import STN, Mark
@@ -182,11 +183,14 @@ class PlanDB:
         tok = Token(len(self.tokens), name, timeline, value, s, e, duration, state,
                     fixed=fixed, goal=goal, option=option)
         self.tokens.append(tok)
-        self._trail.append(self.tokens.pop)
+        self._trail.append(lambda: self._pop_token())
         stn.add_constraint(stn.origin, s, self.h0, self.h1)
         stn.add_constraint(stn.origin, e, self.h0, self.h1)
         stn.add_constraint(s, e, duration[0], duration[1])
         return tok
+
+    def _pop_token(self) -> None:
+        self.tokens.pop()
 
     def insert(self, tok: Token, lane: int, pos: int) -> None:
         """Put ``tok`` at ``pos`` of ``lane`` and order it with its neighbours.

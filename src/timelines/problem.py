@@ -13,8 +13,9 @@ Time is integer (the caller's unit, e.g. seconds); ``math.inf`` means unbounded.
 from __future__ import annotations
 
 import math
+from collections.abc import Callable, Hashable, Sequence
 from dataclasses import dataclass, field
-from typing import Any, Callable, Hashable, Sequence
+from typing import Any
 
 from .errors import ModelError
 
@@ -35,7 +36,7 @@ class Value:
     params: tuple[tuple[str, Any], ...] = ()
 
     @staticmethod
-    def of(name: str, **params: Any) -> "Value":
+    def of(name: str, **params: Any) -> Value:
         """``Value.of("move", frm="a", to="b")``."""
         return Value(name, tuple(sorted(params.items())))
 
@@ -89,8 +90,8 @@ class Option:
     state: Hashable | None = None
     window: tuple[int, float] | None = None
     relations: tuple[Relate, ...] = ()
-    subgoals: tuple["Goal", ...] = ()
-    choose: "Choose | None" = None
+    subgoals: tuple[Goal, ...] = ()
+    choose: Choose | None = None
     label: str = ""
 
 

@@ -10,8 +10,8 @@ Complexity: O(tokens on the timeline) per evaluation.
 
 from __future__ import annotations
 
+from collections.abc import Hashable
 from dataclasses import dataclass
-from typing import Hashable
 
 from .plan import TimelineState, Token
 from .problem import Reservoir

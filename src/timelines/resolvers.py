@@ -15,12 +15,12 @@ used by the resolver-ordering heuristics.
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, field
-from typing import Callable, Iterator
+from collections.abc import Callable, Iterator
+from dataclasses import dataclass
 
 from .flaws import ChoiceFlaw, Flaw, GoalFlaw, ReservoirFlaw
 from .plan import INF, OpenChoice, OpenGoal, PlanDB, Token, prev_state
-from .problem import Goal, Option
+from .problem import Option
 
 
 @dataclass
@@ -171,6 +171,8 @@ def goal_resolvers(db: PlanDB, flaw: GoalFlaw) -> Iterator[Resolver]:
 
 def _placements(db: PlanDB, og: OpenGoal, oi: int, opt: Option, reasons: list[str]) -> Iterator[Place]:
     tl = db.timelines[opt.timeline]
+    lo_w: float
+    hi_w: float
     lo_w, hi_w = opt.window if opt.window is not None else (db.h0, db.h1)
     lo_w, hi_w = max(lo_w, db.h0), min(hi_w, db.h1)
     lo_m, hi_m = _master_bounds(db, og.master, opt)
@@ -185,7 +187,8 @@ def _placements(db: PlanDB, og: OpenGoal, oi: int, opt: Option, reasons: list[st
         for pos in range(len(seq) + 1):
             prev = seq[pos - 1] if pos > 0 else None
             nxt = seq[pos] if pos < len(seq) else None
-            est, lft = lo_w, hi_w
+            est: float = lo_w
+            lft: float = hi_w
             try:
                 if prev is not None:
                     est = max(est, db.earliest(prev.end) + db.setup(tl, prev_state(seq, pos, tl), opt.state))

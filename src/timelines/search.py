@@ -171,7 +171,6 @@ class Solver:
         resolvers = RESOLVER_ORDERS[self.resolver_order](candidates, self.hints)
         budget_from = stats.backtracks
         optional = isinstance(flaw, GoalFlaw) and flaw.open.goal.optional
-        tried = False
         for res in resolvers:
             spent = stats.backtracks - budget_from
             if optional and not isinstance(res, Drop) and spent > self.goal_backtracks:
@@ -188,7 +187,6 @@ class Solver:
                 stats.failed_resolvers += 1
                 self._why = f"{res.describe()}: {err}"
                 continue
-            tried = True
             self._path.append(_changed_timeline(res))
             ok = self._dfs(db, depth + 1)
             self._path.pop()

@@ -10,8 +10,9 @@ upper bound, so ``[earliest_start, latest_start]`` is the dispatch window.
 
 from __future__ import annotations
 
+from collections.abc import Hashable
 from dataclasses import dataclass, field
-from typing import Any, Hashable
+from typing import Any
 
 from .plan import INF, PlanDB, TimelineState, Token, prev_state
 from .problem import Value

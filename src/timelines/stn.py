@@ -31,8 +31,8 @@ from __future__ import annotations
 
 import heapq
 import math
+from collections.abc import Sequence
 from dataclasses import dataclass
-from typing import Sequence
 
 import numpy as np
 
@@ -197,7 +197,7 @@ class STN:
         p, succ = self._p, self._succ
         pu, pv = p(u), p(v)
         dist: dict[int, float] = {u: 0}
-        heap = [(0, u)]
+        heap: list[tuple[float, int]] = [(0, u)]
         done: set[int] = set()
         while heap:
             red, x = heapq.heappop(heap)
