@@ -98,7 +98,8 @@ def _clip(a: tuple[float, float], w: Window, length: float) -> tuple[float, floa
     return (s, e) if e - s >= length - 1e-9 else None
 
 
-def _windows_text(ws: tuple[Window, ...]) -> str:
+def windows_text(ws: tuple[Window, ...]) -> str:
+    """Windows as ``HH:MM-HH:MM, ...``."""
     return ", ".join(f"{format_time(w.start)}-{format_time(w.end)}" for w in ws)
 
 
@@ -181,7 +182,7 @@ def _telepresence_goal(s: Scenario, req: Telepresence) -> Goal | str:
              for w in wins if (c := _clip(a[:2], w, length)) is not None]
     if not spans:
         return (f"{u.id} is never in their room and free for {length:g} min inside "
-                f"{_windows_text(wins)}")
+                f"{windows_text(wins)}")
     value = Value.of("telepresence", session=req.id, user=u.id, location=u.room)
     options = tuple(
         Option(f"robot:{r.id}", value, (dur(length), dur(length)), state=u.room,
@@ -226,7 +227,7 @@ def _bingo_goal(s: Scenario, game: Bingo) -> Goal | str:
             bundles.append((uid, b))
     if len(bundles) < game.min_participants:
         return (f"only {len(bundles)} of the interested residents are free for {game.duration:g} min "
-                f"inside {_windows_text(wins)} (at least {game.min_participants} needed)")
+                f"inside {windows_text(wins)} (at least {game.min_participants} needed)")
     value = Value.of("bingo", game=game.id, location=game.location)
     choose = Choose(f"{game.id}:players", tuple(bundles), game.min_participants,
                     game.max_participants)

@@ -12,8 +12,7 @@ from typing import Any
 
 from timelines import PlannedToken, Result
 
-from .model import DayModel
-from .scenario import format_time
+from .model import DayModel, windows_text
 
 ACTIVITY_KINDS = ("move", "telepresence", "remind", "bingo", "recharge")
 
@@ -78,19 +77,17 @@ def plan_dict(model: DayModel, result: Result, planner_info: dict[str, Any]) -> 
 
 
 def _drop_reason(model: DayModel, rid: str) -> str:
+    """Why the engine dropped request ``rid``, in the scenario's terms."""
     s = model.scenario
     for t in s.telepresence:
         if t.id == rid:
-            wins = ", ".join(f"{format_time(w.start)}-{format_time(w.end)}"
-                             for w in s.windows_or_horizon(t.windows))
             return (f"no robot can be with {t.user} in their room for {t.duration:g} min inside "
-                    f"{wins} while they are free: the robots are busy, cannot get there in time, "
-                    "or would run short of battery")
+                    f"{windows_text(s.windows_or_horizon(t.windows))} while they are free: the "
+                    "robots are busy, cannot get there in time, or would run short of battery")
     for g in s.bingo:
         if g.id == rid:
-            wins = ", ".join(f"{format_time(w.start)}-{format_time(w.end)}"
-                             for w in s.windows_or_horizon(g.windows))
-            return (f"no time inside {wins} when {g.location} is open, a robot can facilitate "
-                    f"and at least {g.min_participants} interested residents are free and can be "
+            return (f"no time inside {windows_text(s.windows_or_horizon(g.windows))} when "
+                    f"{g.location} is open, a robot can facilitate and at least "
+                    f"{g.min_participants} interested residents are free and can be "
                     "reminded beforehand")
     return "could not be placed"
