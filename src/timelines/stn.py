@@ -151,10 +151,15 @@ class STN:
         Raises :class:`Inconsistent` (network unchanged) if that empties the
         network, ``ValueError``/``TypeError`` (network unchanged) on bad input.
         """
-        self._check_tp(u, "u")
-        self._check_tp(v, "v")
-        lo = _check_bound(lo, "lo", -INF)
-        hi = _check_bound(hi, "hi", INF)
+        n = len(self._succ)
+        if not (type(u) is int and type(v) is int and 0 <= u < n and 0 <= v < n):
+            self._check_tp(u, "u")  # slow path: a precise error, or a numpy int
+            self._check_tp(v, "v")
+            u, v = int(u), int(v)
+        if type(lo) is not int:
+            lo = _check_bound(lo, "lo", -INF)
+        if type(hi) is not int:
+            hi = _check_bound(hi, "hi", INF)
         if lo > hi:
             raise ValueError(f"lo = {lo} > hi = {hi} for t({self._names[v]}) - t({self._names[u]})")
         if u == v:
@@ -301,14 +306,17 @@ class STN:
         self._trail.append((_EDGE, u, v, old))
         self._succ[u][v] = w
         self._pred[v][u] = w
-        if self._lat[u] != INF:
-            self._lower_latest(u, v, w)
+        lat = self._lat
+        if lat[u] != INF:
+            if lat[u] + w < lat[v]:
+                self._lower_latest(u, v, w)
         else:
             delta = self._p(v) - (self._pot[u] + w)
             if delta > 0:
                 self._raise_potential(u, delta, stop=v, edge=(u, v, w))
-        if self._ear[v] != INF:
-            self._lower_earliest(u, self._ear[v] + w)
+        ear = self._ear
+        if ear[v] != INF and ear[v] + w < ear[u]:
+            self._lower_earliest(u, ear[v] + w)
 
     def _lower_latest(self, u: int, v: int, w: float) -> None:
         """Propagate latest times from ``v`` after adding ``u -> v``.
@@ -318,7 +326,7 @@ class STN:
         negative cycle through the new edge (Cesta & Oddi).  O(k log k) for the k
         timepoints whose latest time drops.
         """
-        lat, succ, trail = self._lat, self._succ, self._trail
+        lat, succ, trail, pot = self._lat, self._succ, self._trail, self._pot
         value = lat[u] + w
         if value >= lat[v]:
             return
@@ -340,16 +348,19 @@ class STN:
                         parent[u] = x
                         raise Inconsistent(self._cycle_from(u, v, w, parent), self._cycle_names(parent))
                     if y not in p_old:
-                        p_old[y] = self._p(y)
-                        if lat[y] == INF:
+                        ly = lat[y]
+                        if ly == INF:
+                            p_old[y] = pot[y]
                             newly.append(y)
+                        else:
+                            p_old[y] = ly
                     trail.append((_LAT, y, lat[y]))
                     lat[y] = cand
                     parent[y] = x
                     heapq.heappush(heap, (cand - p_old[y], y))
         # Timepoints that just became bounded now use lat as potential: keep the
         # edges into them from unbounded timepoints satisfied (rare).
-        pot, pred = self._pot, self._pred
+        pred = self._pred
         for x in newly:
             for z, wz in pred[x].items():
                 if lat[z] == INF and lat[x] > pot[z] + wz:
@@ -362,7 +373,7 @@ class STN:
 
         Dijkstra, largest raise first.  On failure ``_pot`` is restored.
         """
-        pot, pred = self._pot, self._pred
+        pot, pred, lat = self._pot, self._pred, self._lat
         saved: dict[int, float] = {}
         parent: dict[int, int] = {start: stop}
         best = {start: delta}
@@ -386,7 +397,8 @@ class STN:
             for y, wy in pred[x].items():
                 if y in saved:
                     continue
-                need = px - wy - self._p(y)
+                ly = lat[y]
+                need = px - wy - (ly if ly != INF else pot[y])
                 if need > 0 and need > best.get(y, 0):
                     best[y] = need
                     parent[y] = x
@@ -415,24 +427,36 @@ class STN:
         weights).  Cannot fail: consistency was settled by the latest-time pass
         or the potential.  Trails changes.
         """
-        ear, pred, trail = self._ear, self._pred, self._trail
+        ear, pred, trail, lat, pot = self._ear, self._pred, self._trail, self._lat, self._pot
         if value >= ear[start]:
             return
-        p = self._p
         trail.append((_EAR, start, ear[start]))
         ear[start] = value
-        heap = [(value + p(start), start)]
+        # Fast path: relax the start's in-edges before building a heap (most
+        # adds in a planner change one or two timepoints).
+        heap: list[tuple[float, int]] = []
+        for y, wy in pred[start].items():
+            cand = value + wy
+            if cand < ear[y]:
+                trail.append((_EAR, y, ear[y]))
+                ear[y] = cand
+                ly = lat[y]
+                heap.append((cand + (ly if ly != INF else pot[y]), y))
+        if len(heap) > 1:
+            heapq.heapify(heap)
         while heap:
             key, x = heapq.heappop(heap)
             ex = ear[x]
-            if key != ex + p(x):
+            lx = lat[x]
+            if key != ex + (lx if lx != INF else pot[x]):
                 continue
             for y, wy in pred[x].items():
                 cand = ex + wy
                 if cand < ear[y]:
                     trail.append((_EAR, y, ear[y]))
                     ear[y] = cand
-                    heapq.heappush(heap, (cand + p(y), y))
+                    ly = lat[y]
+                    heapq.heappush(heap, (cand + (ly if ly != INF else pot[y]), y))
 
     # --------------------------------------------------------------- checking
     def _check(self) -> None:
