@@ -19,6 +19,7 @@ them to ``math.inf`` for a complete search.
 
 from __future__ import annotations
 
+import math
 import random
 import time
 from dataclasses import dataclass, field
@@ -27,7 +28,7 @@ from typing import Any
 
 from .flaws import ChoiceFlaw, Flaw, GoalFlaw, ReservoirFlaw, reservoir_flaws
 from .heuristics import FLAW_ORDERS, RESOLVER_ORDERS
-from .plan import PlanDB
+from .plan import OpenGoal, PlanDB
 from .problem import Problem
 from .resolvers import RESOLVERS, Drop, Place, Produce
 from .solution import Solution, extract
@@ -49,12 +50,14 @@ class Stats:
     nodes: int = 0
     backtracks: int = 0
     failed_resolvers: int = 0
+    restarts: int = 0
     time_s: float = 0.0
     flaws: dict[str, int] = field(default_factory=dict)
 
     def as_dict(self) -> dict[str, Any]:
         return {"nodes": self.nodes, "backtracks": self.backtracks,
-                "failed_resolvers": self.failed_resolvers, "time_s": round(self.time_s, 4),
+                "failed_resolvers": self.failed_resolvers, "restarts": self.restarts,
+                "time_s": round(self.time_s, 4),
                 "flaws": dict(self.flaws)}
 
 
@@ -106,7 +109,8 @@ class Solver:
                  resolver_order: str = "earliest-finish", time_limit: float = 10.0,
                  node_limit: int = 200_000, hints: dict[str, Any] | None = None,
                  pins: dict[str, int] | None = None,
-                 check: bool = False, seed: int | None = None, goal_backtracks: int = 60, node_backtracks: int = 8):
+                 check: bool = False, seed: int | None = None, restarts: int = 0,
+                 goal_backtracks: float = 60, node_backtracks: float = 8):
         if flaw_order not in FLAW_ORDERS:
             raise ValueError(f"flaw_order {flaw_order!r} unknown; choose from {sorted(FLAW_ORDERS)}")
         if resolver_order not in RESOLVER_ORDERS:
@@ -123,13 +127,42 @@ class Solver:
         self.goal_backtracks = goal_backtracks
         self.node_backtracks = node_backtracks
         self._rng = random.Random(seed) if seed is not None else None
+        self.seed = seed
+        self.restarts = restarts
+        self._nodes_from = 0
         self.stats = Stats()
         self._deadline = 0.0
 
     def solve(self) -> Result:
-        """Run the search. Never raises on an infeasible problem."""
+        """Run the search (with restarts if asked). Never raises on an infeasible problem.
+
+        When bounded backtracking gives up on a required flaw, the search is run
+        again complete (so a small infeasible problem is *proved* infeasible).
+        A run that hits the node limit is restarted, up to ``restarts`` times,
+        with random tie-breaking (seeded from ``seed``, or 0) and a fresh node
+        budget; the time limit covers all runs together.
+        """
         t0 = time.perf_counter()
         self._deadline = t0 + self.time_limit
+        result = self._run(t0)
+        if result.status is Status.LIMIT and self._cut and time.perf_counter() < self._deadline:
+            # the bounded search gave up on a required flaw: settle it completely
+            bounds = self.goal_backtracks, self.node_backtracks
+            self.goal_backtracks = self.node_backtracks = math.inf
+            self._nodes_from = self.stats.nodes
+            result = self._run(t0)
+            self.goal_backtracks, self.node_backtracks = bounds
+        attempt = 0
+        while result.status is Status.LIMIT and attempt < self.restarts and \
+                time.perf_counter() < self._deadline:
+            attempt += 1
+            self._rng = random.Random((self.seed or 0) * 7919 + attempt)
+            self._nodes_from = self.stats.nodes
+            result = self._run(t0)
+        self.stats.restarts = attempt
+        return result
+
+    def _run(self, t0: float) -> Result:
         db = PlanDB(self.problem)
         db.pins = self.pins
         try:
@@ -138,17 +171,23 @@ class Solver:
         except (Inconsistent, ValueError) as err:
             self.stats.time_s = time.perf_counter() - t0
             return Result(Status.INFEASIBLE, None, self.stats, f"the facts contradict each other: {err}")
-        from .plan import OpenGoal
         db.set_attr("open_goals", tuple(OpenGoal(g, None, not g.optional) for g in self.problem.goals))
         self._why = ""
         self._path: list[str | None] = []
         self._jump: int | None = None
+        self._cut = False
         try:
             ok = self._dfs(db)
         except _Limit:
             self.stats.time_s = time.perf_counter() - t0
             return Result(Status.LIMIT, None, self.stats,
                           f"stopped after {self.stats.nodes} nodes / {self.stats.time_s:.2f}s")
+        if not ok and self._cut:
+            self.stats.time_s = time.perf_counter() - t0
+            return Result(Status.LIMIT, None, self.stats,
+                          "gave up: bounded backtracking cut the search (node_backtracks="
+                          f"{self.node_backtracks}); pass node_backtracks=math.inf for a "
+                          f"complete search. Last failure: {self._why}")
         if not ok:
             self.stats.time_s = time.perf_counter() - t0
             return Result(Status.INFEASIBLE, None, self.stats, self._why or "no plan exists")
@@ -159,7 +198,7 @@ class Solver:
     def _dfs(self, db: PlanDB, depth: int = 0) -> bool:
         stats = self.stats
         stats.nodes += 1
-        if stats.nodes > self.node_limit or (stats.nodes & 63 == 0 and time.perf_counter() > self._deadline):
+        if stats.nodes - self._nodes_from > self.node_limit or (stats.nodes & 63 == 0 and time.perf_counter() > self._deadline):
             raise _Limit()
         flaw = select_flaw(db, self.flaw_order)
         if flaw is None:
@@ -176,6 +215,7 @@ class Solver:
             if optional and not isinstance(res, Drop) and spent > self.goal_backtracks:
                 continue  # this optional goal has cost enough: go straight to Drop
             if not optional and spent > self.node_backtracks:
+                self._cut = True
                 break  # the failure is rarely about this choice: let the decision above move
             mark = db.mark()
             try:
