@@ -44,6 +44,12 @@ def _write_atomic(path: str, text: str) -> None:
         raise
 
 
+def _check_out(path: str | None) -> None:
+    """Fail early (before any work) if ``path`` cannot be written."""
+    if path is not None and not Path(path).resolve().parent.is_dir():
+        raise InputError(f"{path}: directory {Path(path).parent} does not exist; create it first")
+
+
 def _load(path: str):
     try:
         return load_scenario(path)
@@ -58,6 +64,8 @@ def cmd_plan(args: argparse.Namespace) -> int:
 
     if args.gantt and Path(args.gantt).suffix.lower() not in (".png", ".html"):
         raise InputError(f"--gantt {args.gantt}: the file must end in .png or .html")
+    _check_out(args.output)
+    _check_out(args.gantt)
     scenario = _load(args.scenario)
     outcome = plan_day(scenario, time_limit=args.time_limit, seed=args.seed,
                        flaw_order=args.flaw_order, resolver_order=args.resolver_order)
@@ -148,6 +156,7 @@ def cmd_validate(args: argparse.Namespace) -> int:
 def cmd_generate(args: argparse.Namespace) -> int:
     from .generate import generate
 
+    _check_out(args.output)
     data = generate(args.preset, args.seed)
     _write_atomic(args.output, json.dumps(data, indent=1) + "\n")
     print(f"{args.preset} day (seed {args.seed}) written to {args.output}")
