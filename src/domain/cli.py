@@ -68,7 +68,8 @@ def cmd_plan(args: argparse.Namespace) -> int:
     _check_out(args.gantt)
     scenario = _load(args.scenario)
     outcome = plan_day(scenario, time_limit=args.time_limit, seed=args.seed,
-                       flaw_order=args.flaw_order, resolver_order=args.resolver_order)
+                       flaw_order=args.flaw_order, resolver_order=args.resolver_order,
+                       improve=not args.no_improve)
     plan = outcome.plan
     raw = json.loads(Path(args.scenario).read_text())
     violations = validate(raw, plan)
@@ -200,6 +201,9 @@ def build_parser() -> argparse.ArgumentParser:
     pl.add_argument("--resolver-order", choices=sorted(RESOLVER_ORDERS), default="balance",
                     help="which placement to try first (default balance: earliest finish, "
                          "preferring less loaded robots)")
+    pl.add_argument("--no-improve", action="store_true",
+                    help="keep the first plan found (by default each request the first plan "
+                         "could not serve is retried first, and a plan serving more is kept)")
     pl.set_defaults(func=cmd_plan)
 
     va = sub.add_parser("validate", help="check a plan against a scenario",

@@ -79,20 +79,22 @@ def _hint_gap(res: Resolver, hints: dict[str, Any] | None) -> float:
 
 
 def earliest_finish(resolvers: list[Resolver], hints: dict[str, Any] | None) -> list[Resolver]:
-    """Hinted decisions first, then the placement that can finish first."""
-    return sorted(resolvers, key=lambda r: (_hint_rank(r, hints), _hint_gap(r, hints), r.score))
+    """Hinted decisions first, then the placement that can finish first; a
+    Drop always last (a request is given up only when nothing else works)."""
+    return sorted(resolvers, key=lambda r: (r.kind == "drop", _hint_rank(r, hints),
+                                            _hint_gap(r, hints), r.score))
 
 
 def as_generated(resolvers: list[Resolver], hints: dict[str, Any] | None) -> list[Resolver]:
     """Hinted decisions first, then generation order (options as given)."""
-    return sorted(resolvers, key=lambda r: (_hint_rank(r, hints), r.kind == "drop"))
+    return sorted(resolvers, key=lambda r: (r.kind == "drop", _hint_rank(r, hints)))
 
 
 def balance(resolvers: list[Resolver], hints: dict[str, Any] | None) -> list[Resolver]:
     """Earliest finish, but prefer lanes/timelines that are less loaded (ties)."""
     def load(r: Resolver) -> float:
         return r.pos if isinstance(r, Place) else INF
-    return sorted(resolvers, key=lambda r: (_hint_rank(r, hints), _hint_gap(r, hints),
+    return sorted(resolvers, key=lambda r: (r.kind == "drop", _hint_rank(r, hints), _hint_gap(r, hints),
                                             r.score + 60 * load(r) if isinstance(r, Place) else r.score))
 
 

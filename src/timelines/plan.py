@@ -196,19 +196,30 @@ class PlanDB:
         """Put ``tok`` at ``pos`` of ``lane`` and order it with its neighbours.
 
         Posts ``prev.end + setup <= tok.start`` and ``tok.end + setup <= next.start``
-        where ``setup`` is the transition time between their states.  Raises
+        where ``setup`` is the transition time between their states (the first
+        token of a lane is also kept ``setup`` after the horizon start, leaving
+        the initial state).  When stateless tokens follow, the transition to the
+        next token *with* a state is posted in the gap just before it.  Raises
         ``Inconsistent`` (caller undoes) or ``ValueError`` if a transition is not
-        allowed.  O(lane length) for the list insertion plus two STN adds.
+        allowed.  O(lane length) for the list insertion plus a few STN adds.
         """
         tl = self.timelines[tok.timeline]
         seq = tl.lanes[lane].tokens
         prev = seq[pos - 1] if pos > 0 else None
         nxt = seq[pos] if pos < len(seq) else None
+        before = prev_state(seq, pos, tl)
+        into = self.setup(tl, before, tok.state)
         if prev is not None:
-            self.order(prev, tok, self.setup(tl, prev_state(seq, pos, tl), tok.state))
+            self.order(prev, tok, into)
+        elif into:
+            self.stn.add_constraint(self.stn.origin, tok.start, self.h0 + into, INF)
+        out_state = tok.state if tok.state is not None else before
         if nxt is not None:
-            self.order(tok, nxt, self.setup(tl, tok.state if tok.state is not None
-                                             else prev_state(seq, pos, tl), nxt.state))
+            self.order(tok, nxt, self.setup(tl, out_state, nxt.state))
+            if nxt.state is None and tok.state is not None:
+                j = next((k for k in range(pos + 1, len(seq)) if seq[k].state is not None), None)
+                if j is not None:
+                    self.order(seq[j - 1], seq[j], self.setup(tl, out_state, seq[j].state))
         seq.insert(pos, tok)
         tok.lane = lane
         old_stamp = tl.stamp

@@ -73,10 +73,16 @@ def steps(tl: TimelineState) -> list[Step]:
     return out
 
 
+def shortfall(all_steps: list[Step]) -> int | None:
+    """Index of the first consuming step that ends below what it requires."""
+    for i, st in enumerate(all_steps):
+        if st.after < st.required - EPS and st.after < st.before:
+            return i
+    return None
+
+
 def first_violation(tl: TimelineState) -> Violation | None:
     """The earliest step whose level falls short, or ``None``. O(n)."""
     all_steps = steps(tl)
-    for st in all_steps:
-        if st.after < st.required - EPS and st.after < st.before:
-            return Violation(tl.name, st, tuple(all_steps))
-    return None
+    i = shortfall(all_steps)
+    return None if i is None else Violation(tl.name, all_steps[i], tuple(all_steps))

@@ -21,6 +21,7 @@ from dataclasses import dataclass
 from .flaws import ChoiceFlaw, Flaw, GoalFlaw, ReservoirFlaw
 from .plan import INF, OpenChoice, OpenGoal, PlanDB, Token, prev_state
 from .problem import Option
+from .reservoir import shortfall, steps
 
 
 @dataclass
@@ -145,10 +146,24 @@ class Produce:
         tok = db.new_token(name, self.timeline, opt.value, (self.duration, self.duration), opt.state,
                            goal=None, option=opt)
         db.insert(tok, 0, self.pos)
+        _check_useful(db.timelines[self.timeline], tok)
         db.set_attr("open_goals", db.open_goals + tuple(OpenGoal(sub, tok, True) for sub in opt.subgoals))
 
     def describe(self) -> str:
         return f"insert {self.option.value} for {self.duration} on {self.timeline} at {self.pos}"
+
+
+def _check_useful(tl, tok: Token) -> None:
+    """Reject a producer that gains nothing or leaves a shortfall at or before
+    itself (e.g. behind the very transition that runs short): stacking such
+    refills would never converge. O(timeline length)."""
+    all_steps = steps(tl)
+    k = next(i for i, st in enumerate(all_steps) if st.token is tok)
+    if all_steps[k].after <= all_steps[k].before:
+        raise ValueError(f"{tok.name} would gain nothing (the level is already at its maximum)")
+    bad = shortfall(all_steps)
+    if bad is not None and bad <= k:
+        raise ValueError(f"{tok.name} comes too late to cover the shortfall before it")
 
 
 Resolver = Place | Drop | Take | Stop | Produce
@@ -190,8 +205,8 @@ def _placements(db: PlanDB, og: OpenGoal, oi: int, opt: Option, reasons: list[st
             est: float = lo_w
             lft: float = hi_w
             try:
-                if prev is not None:
-                    est = max(est, db.earliest(prev.end) + db.setup(tl, prev_state(seq, pos, tl), opt.state))
+                into = db.setup(tl, prev_state(seq, pos, tl), opt.state)
+                est = max(est, (db.earliest(prev.end) if prev is not None else db.h0) + into)
                 if nxt is not None:
                     out_state = opt.state if opt.state is not None else prev_state(seq, pos, tl)
                     lft = min(lft, db.latest(nxt.start) - db.setup(tl, out_state, nxt.state))
@@ -234,7 +249,7 @@ def _master_bounds(db: PlanDB, master: Token | None, opt: Option) -> tuple[float
 def choice_resolvers(db: PlanDB, flaw: ChoiceFlaw) -> Iterator[Resolver]:
     """Take each remaining candidate in order; Stop once ``min`` are taken."""
     ch = flaw.choice
-    for i in range(ch.next_index, len(ch.candidates)):
+    for i in range(ch.next_index, len(ch.candidates) if len(ch.taken) < ch.hi else 0):
         # taking i skips the ones before it: enough must remain to reach min
         if len(ch.taken) + (len(ch.candidates) - i) < ch.lo:
             break
@@ -255,19 +270,31 @@ def reservoir_resolvers(db: PlanDB, flaw: ReservoirFlaw) -> Iterator[Resolver]:
     res = tl.spec.reservoir
     assert res is not None
     seq = tl.lanes[0].tokens
-    for pos in range(v.step.index, 0, -1):
+    producers = set(map(id, res.producers))
+    for pos in range(v.step.index, -1, -1):
+        if any(0 <= i < len(seq) and seq[i].option is not None and id(seq[i].option) in producers
+               for i in (pos - 1, pos)):
+            continue  # next to a refill: that one should have lasted longer (no stacking)
         level = _level_before(v, pos)
+        state = prev_state(seq, pos, tl)
+        nxt = seq[pos].state if pos < len(seq) else None
         for opt in res.producers:
             rate = res.rate(opt.value)
             if rate <= 0:
                 continue
-            state = prev_state(seq, pos, tl)
-            if state is not None and opt.state is not None and state != opt.state:
-                level_at = level + res.transition_usage(state, opt.state)
-            else:
-                level_at = level
-            dur = max(int(math.ceil((res.hi - level_at) / rate)), 1)
-            yield Produce(v.timeline, opt, pos, dur, score=-pos)
+            level_at = level + _move(res, state, opt.state)
+            # the detour to the producer and back costs extra on top of the deficit
+            detour = _move(res, state, opt.state) + _move(res, opt.state, nxt) - _move(res, state, nxt)
+            need = (v.step.required - v.step.after) - detour
+            full = max(math.ceil((res.hi - level_at) / rate), 1)
+            enough = max(math.ceil(need / rate + 1e-9), 1)
+            for dur in dict.fromkeys((full, min(enough, full))):
+                yield Produce(v.timeline, opt, pos, dur, score=-pos)
+
+
+def _move(res, a, b) -> float:
+    """The reservoir change of a transition from ``a`` to ``b`` (0 if none)."""
+    return res.transition_usage(a, b) if a is not None and b is not None and a != b else 0.0
 
 
 def _level_before(v, pos: int) -> float:

@@ -51,12 +51,14 @@ class Stats:
     backtracks: int = 0
     failed_resolvers: int = 0
     restarts: int = 0
+    improvements: int = 0
     time_s: float = 0.0
     flaws: dict[str, int] = field(default_factory=dict)
 
     def as_dict(self) -> dict[str, Any]:
         return {"nodes": self.nodes, "backtracks": self.backtracks,
                 "failed_resolvers": self.failed_resolvers, "restarts": self.restarts,
+                "improvements": self.improvements,
                 "time_s": round(self.time_s, 4),
                 "flaws": dict(self.flaws)}
 
@@ -79,7 +81,7 @@ class _Limit(Exception):
     pass
 
 
-def select_flaw(db: PlanDB, flaw_order: str) -> Flaw | None:
+def select_flaw(db: PlanDB, flaw_order: str, promote: frozenset[str] = frozenset()) -> Flaw | None:
     """The next flaw to work on, or ``None`` when the plan is complete.
 
     O(timelines with reservoirs x their length + open goals).
@@ -97,6 +99,10 @@ def select_flaw(db: PlanDB, flaw_order: str) -> Flaw | None:
     if required:
         return pick(db, required)
     optional = [GoalFlaw(g) for g in db.open_goals]
+    if promote:
+        first = [f for f in optional if f.open.goal.name in promote]
+        if first:
+            return pick(db, first)
     if optional:
         return pick(db, optional)
     return None
@@ -110,6 +116,7 @@ class Solver:
                  node_limit: int = 200_000, hints: dict[str, Any] | None = None,
                  pins: dict[str, int] | None = None,
                  check: bool = False, seed: int | None = None, restarts: int = 0,
+                 improve: bool = False,
                  goal_backtracks: float = 60, node_backtracks: float = 8):
         if flaw_order not in FLAW_ORDERS:
             raise ValueError(f"flaw_order {flaw_order!r} unknown; choose from {sorted(FLAW_ORDERS)}")
@@ -129,6 +136,8 @@ class Solver:
         self._rng = random.Random(seed) if seed is not None else None
         self.seed = seed
         self.restarts = restarts
+        self.improve = improve
+        self.promote: frozenset[str] = frozenset()
         self._nodes_from = 0
         self.stats = Stats()
         self._deadline = 0.0
@@ -160,7 +169,41 @@ class Solver:
             self._nodes_from = self.stats.nodes
             result = self._run(t0)
         self.stats.restarts = attempt
+        if self.improve and result.solved:
+            result = self._improve(result, t0)
         return result
+
+    def _improve(self, best: Result, t0: float) -> Result:
+        """Anytime improvement: serve more optional goals.
+
+        For each dropped goal in turn, solve again with that goal placed before
+        the other optional goals (the best plan's decisions as hints for the
+        rest); keep the new plan if it serves more goals.  Each round is one
+        re-solve; stops when a pass gains nothing or time runs out.
+        """
+        assert best.solution is not None
+        tried: set[str] = set()
+        base_hints = self.hints
+        while time.perf_counter() < self._deadline:
+            todo = [g for g, _ in best.solution.dropped if g not in tried]
+            if not todo:
+                break
+            goal = todo[0]
+            tried.add(goal)
+            self.promote = frozenset([goal])
+            self.hints = {**best.solution.hints(), **(base_hints or {})}
+            self._nodes_from = self.stats.nodes
+            try:
+                cand = self._run(t0)
+            finally:
+                self.promote = frozenset()
+                self.hints = base_hints
+            if cand.solved and cand.solution is not None and \
+                    len(cand.solution.dropped) < len(best.solution.dropped):
+                self.stats.improvements += 1
+                best = cand
+        best.stats.time_s = time.perf_counter() - t0
+        return best
 
     def _run(self, t0: float) -> Result:
         db = PlanDB(self.problem)
@@ -198,9 +241,9 @@ class Solver:
     def _dfs(self, db: PlanDB, depth: int = 0) -> bool:
         stats = self.stats
         stats.nodes += 1
-        if stats.nodes - self._nodes_from > self.node_limit or (stats.nodes & 63 == 0 and time.perf_counter() > self._deadline):
+        if stats.nodes - self._nodes_from > self.node_limit or time.perf_counter() > self._deadline:
             raise _Limit()
-        flaw = select_flaw(db, self.flaw_order)
+        flaw = select_flaw(db, self.flaw_order, self.promote)
         if flaw is None:
             return True
         stats.flaws[flaw.kind] = stats.flaws.get(flaw.kind, 0) + 1
