@@ -174,7 +174,7 @@ def show(problem: Problem) -> str:
 @given(problems(), st.sampled_from([None, 0, 7]))
 def test_every_solved_plan_passes_the_checker(problem: Problem, seed: int | None) -> None:
     """SOLVED plans are valid; other outcomes come with an explanation."""
-    res = solve(problem, node_limit=NODE_LIMIT, time_limit=5.0, seed=seed)
+    res = solve(problem, node_limit=NODE_LIMIT, time_limit=5.0, seed=seed, check=True)
     if res.status is Status.SOLVED:
         errors = check_solution(problem, res.solution)
         assert not errors, show(problem) + "\n" + "\n".join(errors)
@@ -189,7 +189,7 @@ def test_all_optional_goals_never_infeasible(problem: Problem) -> None:
     """With every top-level goal optional the search can always drop; no INFEASIBLE
     unless a required subgoal fails everywhere (still a valid outcome)."""
     optional = with_goals(problem, [Goal(g.name, g.options, optional=True) for g in problem.goals])
-    res = solve(optional, node_limit=NODE_LIMIT, time_limit=5.0)
+    res = solve(optional, node_limit=NODE_LIMIT, time_limit=5.0, check=True)
     assert res.status in (Status.SOLVED, Status.LIMIT), res.explanation
     if res.solved:
         assert not check_solution(optional, res.solution)
@@ -241,7 +241,7 @@ def infeasible(draw: Any) -> Problem:
 @given(infeasible(), st.sampled_from(["most-constrained", "fifo", "least-slack"]))
 def test_infeasible_by_construction_is_reported(problem: Problem, flaw_order: str) -> None:
     """INFEASIBLE with an explanation, quickly, with no exception."""
-    res = solve(problem, node_limit=5000, time_limit=5.0, flaw_order=flaw_order)
+    res = solve(problem, node_limit=5000, time_limit=5.0, flaw_order=flaw_order, check=True)
     assert res.status is Status.INFEASIBLE, (res.status, show(problem))
     assert res.explanation
     assert res.solution is None

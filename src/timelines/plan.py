@@ -289,12 +289,20 @@ class PlanDB:
         return self.stn.latest(tp)
 
     def _check(self) -> None:
-        """Assert invariants: lanes ordered in the STN, tokens within bounds."""
+        """Assert invariants: every lane ordered in the STN with room for the
+        transition into each token, tokens inside the horizon. O(tokens x Dijkstra)."""
         self.stn._check()
         for tl in self.timelines.values():
             for lane in tl.lanes:
-                for a, b in zip(lane.tokens, lane.tokens[1:]):
-                    assert self.stn.distance(b.start, a.end) <= 0, f"{a} not before {b}"
+                seq = lane.tokens
+                for i, tok in enumerate(seq):
+                    assert self.h0 <= self.stn.earliest(tok.start) <= self.stn.latest(tok.end) <= self.h1
+                    gap = self.setup(tl, prev_state(seq, i, tl), tok.state)
+                    if i == 0:
+                        assert self.stn.earliest(tok.start) >= self.h0 + gap, f"{tok} leaves too early"
+                    else:
+                        assert self.stn.distance(tok.start, seq[i - 1].end) <= -gap, \
+                            f"{seq[i - 1]} not {gap} before {tok}"
 
 
 def prev_state(seq: list[Token], pos: int, tl: TimelineState) -> Hashable | None:
