@@ -374,6 +374,16 @@ class STN:
         Dijkstra, largest raise first.  On failure ``_pot`` is restored.
         """
         pot, pred, lat = self._pot, self._pred, self._lat
+        # Fast path: raise the start alone when none of its in-edges then breaks.
+        if start != stop:
+            raised = pot[start] + delta
+            for y, wy in pred[start].items():
+                ly = lat[y]
+                if raised - wy > (ly if ly != INF else pot[y]):
+                    break
+            else:
+                pot[start] = raised
+                return
         saved: dict[int, float] = {}
         parent: dict[int, int] = {start: stop}
         best = {start: delta}
