@@ -22,6 +22,7 @@ only builds this problem and reads the plan back; the engine decides everything.
 
 from __future__ import annotations
 
+import functools
 import math
 from dataclasses import dataclass, field
 
@@ -108,6 +109,7 @@ def _robot_timeline(p: Problem, s: Scenario, r: Robot, chargers: tuple[str, ...]
     speed = r.speed
     rates = r.consumption
 
+    @functools.lru_cache(maxsize=None)
     def travel(a: str, b: str) -> int | None:
         d = s.travel_distance(a, b)
         return None if d == INF else dur(d / speed)
@@ -118,9 +120,11 @@ def _robot_timeline(p: Problem, s: Scenario, r: Robot, chargers: tuple[str, ...]
         rate = rates.get(value.name)
         return -rate * seconds / 60 if rate else 0.0
 
+    @functools.lru_cache(maxsize=None)
     def move_cost(a: str, b: str) -> float:
         return -s.travel_distance(a, b) / speed * rates["move"]
 
+    @functools.lru_cache(maxsize=None)
     def reserve(loc: str) -> float:
         return min(s.travel_distance(loc, c) for c in chargers) / speed * rates["move"]
 
