@@ -180,13 +180,15 @@ class STN:
     # ----------------------------------------------------------------- query
     def earliest(self, tp: int) -> float:
         """Tightest lower bound of ``t(tp) - t(origin)`` (``-inf`` if none). O(1)."""
-        self._check_tp(tp, "tp")
+        if type(tp) is not int or not 0 <= tp < len(self._ear):
+            self._check_tp(tp, "tp")
         e = self._ear[tp]
         return -e if e != INF else -INF
 
     def latest(self, tp: int) -> float:
         """Tightest upper bound of ``t(tp) - t(origin)`` (``inf`` if none). O(1)."""
-        self._check_tp(tp, "tp")
+        if type(tp) is not int or not 0 <= tp < len(self._lat):
+            self._check_tp(tp, "tp")
         return self._lat[tp]
 
     def distance(self, u: int, v: int) -> float:
