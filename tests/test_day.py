@@ -318,7 +318,15 @@ def test_one_slow_robot_day_has_a_partial_plan() -> None:
 
 
 def test_time_limit_is_honoured() -> None:
-    """The clock is read at every node: a spent limit stops the search at once."""
-    outcome = plan_of(_one_slow_robot_day(), time_limit=0.0)
-    assert outcome.result.status.value == "limit"
-    assert outcome.result.stats.nodes <= 1
+    """The clock is read at every node: a spent limit stops the search at once;
+    the day planner then falls back to an answer that still docks every robot."""
+    from domain.model import build
+    from timelines import solve
+
+    data = _one_slow_robot_day()
+    result = solve(build(parse_scenario(data)).problem, time_limit=0.0)
+    assert result.status.value == "limit"
+    assert result.stats.nodes <= 1
+    outcome = plan_of(data, time_limit=0.0001)
+    assert outcome.result.stats.fallback in ("greedy", "required-only")
+    assert validate(data, outcome.plan) == []

@@ -22,7 +22,6 @@ import heapq
 import itertools
 from typing import Any
 
-import pytest
 from hypothesis import HealthCheck, example, given, settings
 from hypothesis import strategies as st
 

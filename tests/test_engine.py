@@ -22,7 +22,6 @@ from timelines import (
     RESOLVER_ORDERS,
     Choose,
     Goal,
-    Inconsistent,
     ModelError,
     Option,
     Problem,

@@ -32,6 +32,7 @@ PAPER = Path(__file__).parents[1] / "examples" / "paper-day.json"
 # Sidecar: each broken file in tests/data/bad/ (tiny-day.json with one defect) and the
 # JSON path its ScenarioError must name ("" = a whole-file problem).
 EXPECTED_PATHS: dict[str, str] = {
+    "robot-cannot-reach-charger": "robots[0].battery",
     "missing-horizon-end": "horizon.end",
     "missing-users": "users",
     "bad-time-string": "users[1].schedule[1].start",

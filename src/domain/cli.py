@@ -37,6 +37,9 @@ def _write_atomic(path: str, text: str) -> None:
     try:
         with os.fdopen(fd, "w") as f:
             f.write(text)
+        umask = os.umask(0)
+        os.umask(umask)
+        os.chmod(tmp, 0o666 & ~umask)  # mkstemp makes 0600; give the usual permissions
         os.replace(tmp, target)
     except BaseException:
         if os.path.exists(tmp):
@@ -46,8 +49,21 @@ def _write_atomic(path: str, text: str) -> None:
 
 def _check_out(path: str | None) -> None:
     """Fail early (before any work) if ``path`` cannot be written."""
-    if path is not None and not Path(path).resolve().parent.is_dir():
+    if path is None:
+        return
+    if Path(path).is_dir():
+        raise InputError(f"{path} is a directory; give a file name")
+    if not Path(path).resolve().parent.is_dir():
         raise InputError(f"{path}: directory {Path(path).parent} does not exist; create it first")
+
+
+def _need_matplotlib() -> None:
+    """A PNG chart needs the optional matplotlib; say so before doing any work."""
+    try:
+        import matplotlib  # noqa: F401
+    except ImportError as err:
+        raise InputError("drawing a PNG needs matplotlib: pip install 'timelines[gantt]' "
+                         "(or give --gantt FILE.html)") from err
 
 
 def _load(path: str):
@@ -64,13 +80,21 @@ def cmd_plan(args: argparse.Namespace) -> int:
 
     if args.gantt and Path(args.gantt).suffix.lower() not in (".png", ".html"):
         raise InputError(f"--gantt {args.gantt}: the file must end in .png or .html")
+    if not args.time_limit > 0:
+        raise InputError(f"--time-limit {args.time_limit:g}: give a positive number of seconds")
     _check_out(args.output)
     _check_out(args.gantt)
+    if args.gantt and Path(args.gantt).suffix.lower() == ".png":
+        _need_matplotlib()
     scenario = _load(args.scenario)
     outcome = plan_day(scenario, time_limit=args.time_limit, seed=args.seed,
                        flaw_order=args.flaw_order, resolver_order=args.resolver_order,
                        improve=not args.no_improve)
     plan = outcome.plan
+    if outcome.result.solution is None:
+        print(f"no plan for {args.scenario}: {outcome.result.status.value}: "
+              f"{outcome.result.explanation}", file=sys.stderr)
+        return EXIT_PARTIAL
     raw = json.loads(Path(args.scenario).read_text())
     violations = validate(raw, plan)
     if violations:

@@ -33,9 +33,21 @@ from .scenario import Bingo, Robot, Scenario, Telepresence, User, Window, format
 INF = math.inf
 
 
-def sec(minutes: float) -> int:
-    """A time in minutes as integer seconds (times are exact to the second)."""
-    return int(round(minutes * 60))
+def up(minutes: float) -> int:
+    """A time in minutes as integer seconds, rounded up: for a bound that must not
+    come earlier than the scenario says (a window or horizon start, a busy end)."""
+    return math.ceil(minutes * 60 - 1e-7)
+
+
+def down(minutes: float) -> int:
+    """A time in minutes as integer seconds, rounded down: for a bound that must
+    not come later (a window or horizon end, a busy start)."""
+    return math.floor(minutes * 60 + 1e-7)
+
+
+def window(a: float, b: float) -> tuple[int, int]:
+    """An allowed interval in seconds, shrunk to whole seconds."""
+    return up(a), down(b)
 
 
 def dur(minutes: float) -> int:
@@ -140,10 +152,10 @@ def _robot_timeline(p: Problem, s: Scenario, r: Robot, chargers: tuple[str, ...]
     transitions = Transitions(travel, lambda a, b: Value.of("move", frm=a, to=b))
     p.state_variable(f"robot:{r.id}", initial_state=r.location, transitions=transitions,
                      reservoir=reservoir)
-    h0 = sec(s.horizon.start)
+    h0 = up(s.horizon.start)
     p.fact(f"init:{r.id}", f"robot:{r.id}", Value.of("start", location=r.location), h0, h0,
            state=r.location)
-    h1 = sec(s.horizon.end)
+    h1 = down(s.horizon.end)
     p.goal(Goal(f"dock:{r.id}", tuple(
         Option(f"robot:{r.id}", Value.of("dock", location=c), (0, 0), state=c, window=(h1, h1))
         for c in chargers)))
@@ -154,8 +166,8 @@ def _user_timeline(p: Problem, s: Scenario, u: User) -> None:
     for i, e in enumerate(u.schedule):
         if e.interruptible:
             continue
-        start = max(sec(e.start), sec(s.horizon.start))
-        end = min(sec(e.end), sec(s.horizon.end))
+        start = max(down(e.start), up(s.horizon.start))
+        end = min(up(e.end), down(s.horizon.end))
         if end > start:
             p.fact(f"busy:{u.id}:{i}", f"user:{u.id}",
                    Value.of("busy", activity=e.activity, location=e.location), start, end)
@@ -167,7 +179,7 @@ def _room_timeline(p: Problem, s: Scenario, loc: str) -> None:
     if info is None:
         return
     for i, (w, reason) in enumerate(info.unavailable):
-        start, end = max(sec(w.start), sec(s.horizon.start)), min(sec(w.end), sec(s.horizon.end))
+        start, end = max(down(w.start), up(s.horizon.start)), min(up(w.end), down(s.horizon.end))
         if end > start:
             p.fact(f"closed:{loc}:{i}", f"room:{loc}", Value.of("closed", reason=reason), start, end)
 
@@ -190,7 +202,7 @@ def _telepresence_goal(s: Scenario, req: Telepresence) -> Goal | str:
     value = Value.of("telepresence", session=req.id, user=u.id, location=u.room)
     options = tuple(
         Option(f"robot:{r.id}", value, (dur(length), dur(length)), state=u.room,
-               window=(sec(a), sec(b)), label=f"{r.id}",
+               window=window(a, b), label=f"{r.id}",
                subgoals=(_attention(f"{req.id}:attention", u.id, value),))
         for r in s.robots for a, b in spans)
     return Goal(req.id, options, optional=True)
@@ -199,7 +211,7 @@ def _telepresence_goal(s: Scenario, req: Telepresence) -> Goal | str:
 def _player_bundle(s: Scenario, game: Bingo, uid: str) -> tuple[Goal, ...] | None:
     u = s.user(uid)
     play = tuple(Option(f"user:{uid}", Value.of("play", game=game.id), (0, INF),
-                        window=(sec(a), sec(b)), relations=(Relate("equals"),))
+                        window=window(a, b), relations=(Relate("equals"),))
                  for a, b in free_intervals(u, s.horizon) if b - a >= game.duration)
     if not play:
         return None
@@ -207,7 +219,7 @@ def _player_bundle(s: Scenario, game: Bingo, uid: str) -> tuple[Goal, ...] | Non
     remind = tuple(
         Option(f"robot:{r.id}",
                value := Value.of("remind", user=uid, game=game.id, location=loc),
-               (rd, rd), state=loc, window=(sec(a), sec(b)),
+               (rd, rd), state=loc, window=window(a, b),
                relations=(Relate("before"),),
                subgoals=(_attention(f"{game.id}:remind:{uid}:attention", uid, value),))
         for r in s.robots for a, b, loc in available_intervals(u, s.horizon)
@@ -239,7 +251,7 @@ def _bingo_goal(s: Scenario, game: Bingo) -> Goal | str:
                                            (0, INF), relations=(Relate("equals"),)),))
     options = tuple(
         Option(f"robot:{r.id}", value, (dur(game.duration), dur(game.duration)),
-               state=game.location, window=(sec(w.start), sec(w.end)), subgoals=(room,),
+               state=game.location, window=window(w.start, w.end), subgoals=(room,),
                choose=choose, label=r.id)
         for r in s.robots for w in wins)
     return Goal(game.id, options, optional=True)
@@ -247,7 +259,7 @@ def _bingo_goal(s: Scenario, game: Bingo) -> Goal | str:
 
 def build(s: Scenario) -> DayModel:
     """The timeline problem for a scenario. O(requests x robots x windows)."""
-    p = Problem((sec(s.horizon.start), sec(s.horizon.end)))
+    p = Problem(window(s.horizon.start, s.horizon.end))
     chargers = tuple(dict.fromkeys(st.location for st in s.stations))
     model = DayModel(s, p, charger_locations=chargers)
     for st in s.stations:

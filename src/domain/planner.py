@@ -27,11 +27,14 @@ def plan_day(scenario: Scenario, *, time_limit: float = 10.0, seed: int | None =
     """Plan ``scenario``; the plan JSON follows formats.md.
 
     With ``improve`` (the default) the engine retries each dropped request
-    first and keeps any plan that serves more (see ``timelines.Solver``).
+    first and keeps any plan that serves more; if the search runs out of time it
+    falls back to a greedy pass and, at worst, to serving nothing while still
+    docking every robot (see ``timelines.Solver``).
     """
     model = build(scenario)
     result = solve(model.problem, time_limit=time_limit, seed=seed, flaw_order=flaw_order,
-                   resolver_order=resolver_order, hints=hints, improve=improve)
+                   resolver_order=resolver_order, hints=hints, improve=improve,
+                   fallback=True)
     info = {"engine": "timelines", "status": result.status.value, **result.stats.as_dict()}
     if result.explanation:
         info["explanation"] = result.explanation

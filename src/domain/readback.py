@@ -54,7 +54,7 @@ def plan_dict(model: DayModel, result: Result, planner_info: dict[str, Any]) -> 
     acts = []
     for r in s.robots:
         for tok in sol.timelines[f"robot:{r.id}"]:
-            if tok.value.name in ACTIVITY_KINDS and not (tok.transition and tok.start == tok.end):
+            if tok.value.name in ACTIVITY_KINDS:
                 acts.append(_activity(tok, r.id))
     acts.sort(key=lambda a: (a["start"], a["robot"]))
     for i, a in enumerate(acts, 1):

@@ -644,6 +644,7 @@ class _Converter:
                       for i, g in enumerate(raw.bingo))
         self._check_request_ids()
         self._check_reachable(locations, distances, stations)
+        self._check_can_dock(robots, locations, distances, stations)
         return Scenario(name=raw.name, horizon=self.horizon, locations=locations,
                         games_room=games_room, distances=distances, stations=stations,
                         robots=robots, users=users, rooms=rooms,
@@ -839,6 +840,27 @@ class _Converter:
                     _fail(f"{path}.id", f"duplicate request id {req.id!r} (also {seen[req.id]})",
                           "give each session and game a unique id")
                 seen[req.id] = path
+
+    def _check_can_dock(
+        self,
+        robots: tuple[Robot, ...],
+        locations: tuple[str, ...],
+        distances: tuple[tuple[str, str, float], ...],
+        stations: tuple[Station, ...],
+    ) -> None:
+        """Every robot must have the charge to reach a charger from where it starts."""
+        graph = _corridor_graph(locations, distances)
+        chargers = {st.location for st in stations}
+        for i, r in enumerate(robots):
+            lengths = nx.single_source_dijkstra_path_length(graph, r.location, weight="meters")
+            metres = min(lengths.get(c, math.inf) for c in chargers)
+            need = metres / r.speed * r.consumption["move"]
+            if r.battery - r.battery_min < need - 1e-9:
+                _fail(f"robots[{i}].battery",
+                      f"robot {r.id} at {r.location} has {r.battery:g} V but needs "
+                      f"{r.battery_min + need:.3f} V to reach the nearest charger "
+                      f"({metres:g} m away)",
+                      "charge it more, or start it nearer a charging station")
 
     def _check_reachable(
         self,

@@ -122,6 +122,10 @@ def _fmt(number: float) -> str:
     return f"{number:.6g}"
 
 
+DEFAULT_REMINDER_DURATION = 2.0
+"""Minutes a reminder lasts when a game does not say (the loader's default too)."""
+
+
 def _number(value: Any) -> float | None:
     """Return a finite JSON number as a float, else ``None`` (booleans are not numbers)."""
     if isinstance(value, bool) or not isinstance(value, (int, float)):
@@ -390,7 +394,7 @@ def _read_session(item: Mapping[str, Any]) -> _Session | None:
     return _Session(
         id=ident,
         user=_text(item.get("user")),
-        duration=_number(item.get("duration")) or 0.0,
+        duration=parse_time(item.get("duration")) or 0.0,
         windows=_windows(item, "windows"),
     )
 
@@ -406,8 +410,9 @@ def _read_game(item: Mapping[str, Any], games_room: str | None) -> _Game | None:
     return _Game(
         id=ident,
         location=_text(item.get("location")) or games_room,
-        duration=_number(item.get("duration")) or 0.0,
-        reminder_duration=_number(item.get("reminder_duration")),
+        duration=parse_time(item.get("duration")) or 0.0,
+        reminder_duration=(DEFAULT_REMINDER_DURATION if item.get("reminder_duration") is None
+                           else parse_time(item.get("reminder_duration"))),
         interested=frozenset(names),
         min_participants=1.0 if low is None else low,
         max_participants=math.inf if high is None else high,

@@ -14,6 +14,7 @@ used by the resolver-ordering heuristics.
 
 from __future__ import annotations
 
+import dataclasses
 import math
 from collections.abc import Callable, Iterator
 from dataclasses import dataclass
@@ -147,7 +148,10 @@ class Produce:
                            goal=None, option=opt)
         db.insert(tok, 0, self.pos)
         _check_useful(db.timelines[self.timeline], tok)
-        db.set_attr("open_goals", db.open_goals + tuple(OpenGoal(sub, tok, True) for sub in opt.subgoals))
+        # each refill's subgoals get names of their own (a template serves many refills)
+        subs = tuple(OpenGoal(dataclasses.replace(sub, name=f"{name}/{sub.name}"), tok, True)
+                     for sub in opt.subgoals)
+        db.set_attr("open_goals", db.open_goals + subs)
 
     def describe(self) -> str:
         return f"insert {self.option.value} for {self.duration} on {self.timeline} at {self.pos}"

@@ -52,13 +52,14 @@ class Stats:
     failed_resolvers: int = 0
     restarts: int = 0
     improvements: int = 0
+    fallback: str = ""
     time_s: float = 0.0
     flaws: dict[str, int] = field(default_factory=dict)
 
     def as_dict(self) -> dict[str, Any]:
         return {"nodes": self.nodes, "backtracks": self.backtracks,
                 "failed_resolvers": self.failed_resolvers, "restarts": self.restarts,
-                "improvements": self.improvements,
+                "improvements": self.improvements, "fallback": self.fallback,
                 "time_s": round(self.time_s, 4),
                 "flaws": dict(self.flaws)}
 
@@ -116,7 +117,7 @@ class Solver:
                  node_limit: int = 200_000, hints: dict[str, Any] | None = None,
                  pins: dict[str, int] | None = None,
                  check: bool = False, seed: int | None = None, restarts: int = 0,
-                 improve: bool = False,
+                 improve: bool = False, fallback: bool = False,
                  goal_backtracks: float = 60, node_backtracks: float = 8):
         if flaw_order not in FLAW_ORDERS:
             raise ValueError(f"flaw_order {flaw_order!r} unknown; choose from {sorted(FLAW_ORDERS)}")
@@ -137,6 +138,7 @@ class Solver:
         self.seed = seed
         self.restarts = restarts
         self.improve = improve
+        self.fallback = fallback
         self.promote: frozenset[str] = frozenset()
         self._nodes_from = 0
         self.stats = Stats()
@@ -150,9 +152,42 @@ class Solver:
         A run that hits the node limit is restarted, up to ``restarts`` times,
         with random tie-breaking (seeded from ``seed``, or 0) and a fresh node
         budget; the time limit covers all runs together.
+
+        With ``fallback`` (for problems whose goals are mostly optional), the
+        searches above get 80% of the time limit; if they end without a plan, a
+        greedy pass (no backtracking into optional goals) gets the rest, and if
+        even that runs out, a last pass drops every optional goal and places only
+        the required ones — an answer rather than nothing.
         """
         t0 = time.perf_counter()
-        self._deadline = t0 + self.time_limit
+        end = t0 + self.time_limit
+        self._deadline = t0 + self.time_limit * (0.8 if self.fallback else 1.0)
+        result = self._search(t0)
+        if result.status is Status.LIMIT and self.fallback:
+            result = self._fall_back(t0, end)
+        if self.improve and result.solved:
+            self._deadline = end
+            result = self._improve(result, t0)
+        return result
+
+    def _fall_back(self, t0: float, end: float) -> Result:
+        """The greedy pass, then the drop-every-optional-goal pass."""
+        bounds = self.goal_backtracks, self.node_backtracks
+        result = Result(Status.LIMIT, None, self.stats)
+        for mode, goal_bt, deadline in (("greedy", 0, end),
+                                        ("required-only", -1, max(end, time.perf_counter() + 1.0))):
+            self.goal_backtracks, self.node_backtracks = goal_bt, 0
+            self._deadline = deadline
+            self._nodes_from = self.stats.nodes
+            result = self._run(t0)
+            if result.solved:
+                self.stats.fallback = mode
+                break
+        self.goal_backtracks, self.node_backtracks = bounds
+        return result
+
+    def _search(self, t0: float) -> Result:
+        """The bounded search, its complete follow-up, and the restarts."""
         result = self._run(t0)
         if result.status is Status.LIMIT and self._cut and time.perf_counter() < self._deadline:
             # the bounded search gave up on a required flaw: settle it completely
@@ -169,8 +204,6 @@ class Solver:
             self._nodes_from = self.stats.nodes
             result = self._run(t0)
         self.stats.restarts = attempt
-        if self.improve and result.solved:
-            result = self._improve(result, t0)
         return result
 
     def _improve(self, best: Result, t0: float) -> Result:
@@ -260,6 +293,8 @@ class Solver:
             if not optional and spent > self.node_backtracks:
                 self._cut = True
                 break  # the failure is rarely about this choice: let the decision above move
+            if isinstance(res, Drop) and self.goal_backtracks < 0:
+                res.reason = "not tried: the search limit was reached first"
             mark = db.mark()
             try:
                 res.apply(db)
