@@ -797,3 +797,11 @@ def test_checker_finds_unexplained_token() -> None:
                                 earliest_start=150, latest_start=150, latest_end=153)
     bad = broken(sol, "cam", lambda ts: ts + [ghost])
     assert any("'ghost'" in e and "neither a fact, a goal" in e for e in check_solution(p, bad))
+
+
+def test_duplicate_goal_name_is_refused() -> None:
+    p = Problem((0, 10))
+    p.resource("m")
+    p.goal(job("g", "m", (1, 1)))
+    with pytest.raises(ModelError, match="'g' used twice"):
+        p.goal(job("g", "m", (2, 2)))

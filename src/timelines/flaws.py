@@ -52,9 +52,7 @@ def reservoir_flaws(db: PlanDB) -> list[ReservoirFlaw]:
     """
     out = []
     cache = db.cache
-    for tl in db.timelines.values():
-        if tl.spec.reservoir is None:
-            continue
+    for tl in db.reservoirs:
         hit = cache.get(tl.name)
         if hit is not None and hit[0] == tl.stamp:
             v = hit[1]

@@ -18,11 +18,19 @@ from .resolvers import Place, Resolver
 
 
 def _window_slack(flaw: GoalFlaw, db: PlanDB) -> float:
-    """Total room the goal's options leave: sum over options of (window - duration)."""
+    """Total room the goal's options leave: sum over options of (window - duration).
+
+    Depends only on the goal: computed once per goal and cached on the database.
+    """
+    goal = flaw.open.goal
+    hit = db.goal_slack.get(id(goal))
+    if hit is not None:
+        return hit[1]
     total = 0.0
-    for opt in flaw.open.goal.options:
+    for opt in goal.options:
         lo, hi = opt.window if opt.window is not None else (db.h0, db.h1)
         total += max(0.0, min(hi, db.h1) - max(lo, db.h0) - opt.duration[0])
+    db.goal_slack[id(goal)] = (goal, total)  # holding the goal keeps its id unique
     return total
 
 

@@ -136,6 +136,8 @@ class PlanDB:
         self._trail: list[Callable[[], None]] = []
         self._stamps = 0
         self.cache: dict[str, tuple[int, Any]] = {}  # timeline -> (stamp, derived data)
+        self.goal_slack: dict[int, tuple[Goal, float]] = {}  # id(goal) -> (goal, window slack)
+        self.reservoirs = [tl for tl in self.timelines.values() if tl.spec.reservoir is not None]
 
     # ------------------------------------------------------------------ undo
     def mark(self) -> DBMark:

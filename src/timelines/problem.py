@@ -202,6 +202,8 @@ class Problem:
         self.facts: list[Fact] = []
         self.goals: list[Goal] = []
         self._fact_names: set[str] = set()
+        self._goal_names: set[str] = set()
+        self._checked: dict[int, object] = {}  # id -> goal/choice already checked (kept alive)
 
     def state_variable(self, name: str, *, initial_state: Hashable | None = None,
                        transitions: Transitions | None = None,
@@ -229,8 +231,11 @@ class Problem:
         return fact
 
     def goal(self, goal: Goal) -> Goal:
-        """Add a goal; its options must name known timelines."""
+        """Add a goal; its options must name known timelines; names are unique."""
+        if goal.name in self._goal_names:
+            raise ModelError(f"goal name {goal.name!r} used twice; give each goal its own name")
         self._check_goal(goal)
+        self._goal_names.add(goal.name)
         self.goals.append(goal)
         return goal
 
@@ -247,6 +252,10 @@ class Problem:
                              "state_variable() or resource()")
 
     def _check_goal(self, goal: Goal) -> None:
+        """Check a goal and everything it may post; shared subgoals once. O(size)."""
+        if id(goal) in self._checked:
+            return
+        self._checked[id(goal)] = goal
         if not goal.options:
             raise ModelError(f"goal {goal.name!r} has no options")
         for opt in goal.options:
@@ -260,8 +269,9 @@ class Problem:
                                      "neither 'master' nor a fact name")
             for sub in opt.subgoals:
                 self._check_goal(sub)
-            if opt.choose is not None:
+            if opt.choose is not None and id(opt.choose) not in self._checked:
                 ch = opt.choose
+                self._checked[id(ch)] = ch
                 if not 0 <= ch.min <= ch.max:
                     raise ModelError(f"choice {ch.name!r}: need 0 <= min <= max")
                 for _, bundle in ch.candidates:
