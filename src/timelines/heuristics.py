@@ -99,11 +99,13 @@ def as_generated(resolvers: list[Resolver], hints: dict[str, Any] | None) -> lis
 
 
 def balance(resolvers: list[Resolver], hints: dict[str, Any] | None) -> list[Resolver]:
-    """Earliest finish, but prefer lanes/timelines that are less loaded (ties)."""
-    def load(r: Resolver) -> float:
-        return r.pos if isinstance(r, Place) else INF
-    return sorted(resolvers, key=lambda r: (r.kind == "drop", _hint_rank(r, hints), _hint_gap(r, hints),
-                                            r.score + 60 * load(r) if isinstance(r, Place) else r.score))
+    """Earliest finish plus 60 time units (a minute, in seconds) per unit of load:
+    one per token already on the lane, ten for a fully spent reservoir (battery).
+    Spreads work over timelines and away from drained ones."""
+    def key(r: Resolver) -> float:
+        return r.score + 60 * r.load if isinstance(r, Place) else r.score
+    return sorted(resolvers, key=lambda r: (r.kind == "drop", _hint_rank(r, hints),
+                                            _hint_gap(r, hints), key(r)))
 
 
 RESOLVER_ORDERS: dict[str, Callable[[list[Resolver], dict[str, Any] | None], list[Resolver]]] = {

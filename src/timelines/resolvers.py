@@ -36,6 +36,7 @@ class Place:
     pos: int
     est: float
     score: float
+    load: float = 0.0  # how busy the lane is: tokens before pos, plus spent reservoir share
     kind: str = "place"
 
     def apply(self, db: PlanDB) -> None:
@@ -200,6 +201,7 @@ def _placements(db: PlanDB, og: OpenGoal, oi: int, opt: Option, reasons: list[st
     if lo_w + dmin > hi_w:
         reasons.append(f"{opt.timeline}: window too short")
         return
+    spent = spent_share(db, tl)
     for li, lane in enumerate(tl.lanes):
         seq = lane.tokens
         fitted = False
@@ -218,7 +220,7 @@ def _placements(db: PlanDB, og: OpenGoal, oi: int, opt: Option, reasons: list[st
                 continue
             if est + dmin <= lft:
                 fitted = True
-                yield Place(og, opt, oi, li, pos, est, est + dmin)
+                yield Place(og, opt, oi, li, pos, est, est + dmin, pos + 10 * spent)
             elif nxt is not None and db.latest(nxt.start) < lo_w:
                 continue
             elif prev is not None and db.earliest(prev.end) > hi_w:
@@ -226,6 +228,24 @@ def _placements(db: PlanDB, og: OpenGoal, oi: int, opt: Option, reasons: list[st
         if not fitted:
             reasons.append(f"{opt.timeline} has no free slot of {dmin} inside "
                            f"[{_t(lo_w)}, {_t(hi_w)}]")
+
+
+def spent_share(db: PlanDB, tl) -> float:
+    """How much of a timeline's reservoir its plan has used, 0..1 (0 without one).
+
+    The level at the end of the sequence, cached under the timeline's stamp.
+    """
+    res = tl.spec.reservoir
+    if res is None or res.hi <= res.lo:
+        return 0.0
+    key = tl.name + "#final"
+    hit = db.cache.get(key)
+    if hit is None or hit[0] != tl.stamp:
+        all_steps = steps(tl)
+        final = all_steps[-1].after if all_steps else res.initial
+        hit = (tl.stamp, (res.hi - final) / (res.hi - res.lo))
+        db.cache[key] = hit
+    return float(hit[1])
 
 
 def _t(x: float) -> str:
