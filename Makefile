@@ -22,6 +22,7 @@ bench: $(BIN)/timelines
 	$(BIN)/python benchmarks/stn.py
 	$(BIN)/python benchmarks/engine.py
 	$(BIN)/python benchmarks/day.py
+	$(BIN)/python benchmarks/resolve.py
 
 clean:
 	rm -rf $(VENV) plan.json plan.html
