@@ -284,10 +284,11 @@ def choice_resolvers(db: PlanDB, flaw: ChoiceFlaw) -> Iterator[Resolver]:
 
 def reservoir_resolvers(db: PlanDB, flaw: ReservoirFlaw) -> Iterator[Resolver]:
     """Insert a producer in a gap at or before the shortfall, latest gap first
-    (any gap after the timeline's first token: an earlier refill may be needed).
+    (an earlier refill may be needed), never right next to another producer.
 
-    The producer lasts long enough to refill to the maximum from the level it
-    would start at (after travelling to it), or at least to cover the deficit.
+    Two lengths are offered, in this order: long enough to refill to the maximum
+    from the level it starts at (after travelling to it), and just long enough
+    to cover the deficit plus the detour.  O(gaps x producers x lane length).
     """
     v = flaw.violation
     tl = db.timelines[v.timeline]

@@ -3,18 +3,21 @@
 Depth-first search with chronological backtracking through database marks
 (STN checkpoints + the plan trail).  Flaw selection is fixed in its classes —
 goals posted by a placed token (slaves: they fail fast), reservoir shortfalls,
-open choices, other required goals, then optional goals — and a named heuristic picks inside
-the goal classes.  Resolver order is a named heuristic too.  Limits on time and
-nodes end the search with :attr:`Status.LIMIT` and the best plan so far is not
-returned (a partial plan is not a plan); optional goals that cannot be placed
-are dropped with a reason instead of failing the whole problem.
+open choices, other required goals, then optional goals — and a named
+heuristic picks inside the goal classes.  Resolver order is a named heuristic
+too.  Optional goals that cannot be placed are dropped with a reason instead
+of failing the whole problem.  A run that hits the time or node limit returns
+:attr:`Status.LIMIT` without a plan (a partial plan is not a plan) unless
+``fallback`` is on (see :meth:`Solver.solve`).
 
 Bounded backtracking: an optional goal whose subtree has already cost
 ``goal_backtracks`` backtracks skips its remaining placements and is dropped;
 any other flaw gives up after ``node_backtracks`` backtracks below it (the
-decision above then moves instead).  Each node's subtree is thus bounded and one
-hard request cannot make the whole day thrash.  Both limits trade completeness for predictability; set
-them to ``math.inf`` for a complete search.
+decision above then moves instead), and a reservoir that cannot be refilled
+back-jumps to the decision that last changed its timeline.  Each node's
+subtree is thus bounded and one hard request cannot make the whole day thrash;
+when that gives up on a required flaw a complete search settles it, so
+INFEASIBLE stays a proof.
 """
 
 from __future__ import annotations
