@@ -212,7 +212,12 @@ def build_parser() -> argparse.ArgumentParser:
 
     pl = sub.add_parser("plan", help="plan a day and print the schedule",
                         description="Plan every request of SCENARIO, check the plan with the "
-                                    "independent validator, print the per-robot schedule.")
+                                    "independent validator, print the per-robot schedule.",
+                        epilog="Exit codes: 0 every request served; 1 some not served (the plan "
+                               "with the rest is still written; 'unscheduled' says why); 2 bad "
+                               "input (nothing written); 3 the validator rejected the plan (a bug: "
+                               "nothing written). Example: timelines plan examples/paper-day.json "
+                               "-o plan.json --gantt plan.html")
     pl.add_argument("scenario", metavar="SCENARIO", help="scenario JSON (see formats.md)")
     pl.add_argument("-o", "--output", metavar="PLAN.json", help="write the plan JSON here")
     pl.add_argument("--gantt", metavar="FILE", help="draw a Gantt chart (.png needs matplotlib, or .html)")
