@@ -302,23 +302,28 @@ class STN:
         Raises :class:`Inconsistent` after trailing some changes: the caller
         (:meth:`add_constraint`) undoes them.
         """
-        old = self._succ[u].get(v)
+        out = self._succ[u]
+        old = out.get(v)
         if old is not None and old <= w:
             return
         self._trail.append((_EDGE, u, v, old))
-        self._succ[u][v] = w
+        out[v] = w
         self._pred[v][u] = w
         lat = self._lat
-        if lat[u] != INF:
-            if lat[u] + w < lat[v]:
+        lu = lat[u]
+        if lu != INF:
+            if lu + w < lat[v]:
                 self._lower_latest(u, v, w)
         else:
-            delta = self._p(v) - (self._pot[u] + w)
+            pot = self._pot
+            lv = lat[v]
+            delta = (lv if lv != INF else pot[v]) - (pot[u] + w)
             if delta > 0:
                 self._raise_potential(u, delta, stop=v, edge=(u, v, w))
         ear = self._ear
-        if ear[v] != INF and ear[v] + w < ear[u]:
-            self._lower_earliest(u, ear[v] + w)
+        ev = ear[v]
+        if ev != INF and ev + w < ear[u]:
+            self._lower_earliest(u, ev + w)
 
     def _lower_latest(self, u: int, v: int, w: float) -> None:
         """Propagate latest times from ``v`` after adding ``u -> v``.
