@@ -104,3 +104,12 @@ def test_bad_time_limit_and_directory_output_are_input_errors(tmp_path: Path) ->
     assert main(["plan", str(PAPER), "--time-limit", "0"]) == 2
     assert main(["plan", str(PAPER), "-o", str(tmp_path)]) == 2
     assert list(tmp_path.iterdir()) == []
+
+
+def test_a_dropped_request_says_where_the_robots_were_busy() -> None:
+    data = json.loads(PAPER.read_text())
+    data["robots"] = data["robots"][:1]
+    p = plan(data)
+    assert validate(data, p) == []
+    assert p["unscheduled"], "one robot cannot serve the whole paper day"
+    assert any("robot A has no free" in u["reason"] for u in p["unscheduled"]), p["unscheduled"]

@@ -8,11 +8,13 @@ dropped, and those the model found unservable, go to ``unscheduled``.
 
 from __future__ import annotations
 
+import re
 from typing import Any
 
 from timelines import PlannedToken, Result
 
 from .model import DayModel, windows_text
+from .scenario import format_time
 
 ACTIVITY_KINDS = ("move", "telepresence", "remind", "bingo", "recharge")
 
@@ -72,8 +74,25 @@ def plan_dict(model: DayModel, result: Result, planner_info: dict[str, Any]) -> 
         if req.id in model.unservable:
             plan["unscheduled"].append({"request": req.id, "reason": model.unservable[req.id]})
         elif req.id in dropped:
-            plan["unscheduled"].append({"request": req.id, "reason": _drop_reason(model, req.id)})
+            reason = _drop_reason(model, req.id)
+            detail = engine_detail(dropped[req.id])
+            plan["unscheduled"].append({"request": req.id,
+                                        "reason": f"{reason} ({detail})" if detail else reason})
     return plan
+
+
+_NO_SLOT = re.compile(r"(\w+):(\S+) has no free slot of (\d+) inside \[(-?\d+), (-?\d+)\]")
+
+
+def engine_detail(reason: str) -> str:
+    """The engine's own reason in the scenario's terms, when it is one we read:
+    ``robot:A has no free slot of 1800 inside [34200, 36000]`` becomes
+    ``robot A has no free 30 min in 09:30-10:00``."""
+    parts = []
+    for kind, name, length, lo, hi in _NO_SLOT.findall(reason):
+        parts.append(f"{kind} {name} has no free {int(length) / 60:g} min in "
+                     f"{format_time(int(lo) / 60)}-{format_time(int(hi) / 60)}")
+    return "; ".join(dict.fromkeys(parts))
 
 
 def _drop_reason(model: DayModel, rid: str) -> str:
