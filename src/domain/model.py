@@ -209,24 +209,26 @@ def _telepresence_goal(s: Scenario, req: Telepresence) -> Goal | str:
 
 
 def _player_bundle(s: Scenario, game: Bingo, uid: str) -> tuple[Goal, ...] | None:
+    """What taking ``uid`` as a player brings: a play token on the resident (the
+    game's interval, free of non-interruptible entries) and a reminder goal (any
+    robot, wherever the resident may be disturbed, ending before the game)."""
     u = s.user(uid)
     play = tuple(Option(f"user:{uid}", Value.of("play", game=game.id), (0, INF),
                         window=window(a, b), relations=(Relate("equals"),))
                  for a, b in free_intervals(u, s.horizon) if b - a >= game.duration)
-    if not play:
-        return None
     rd = dur(game.reminder_duration)
-    remind = tuple(
-        Option(f"robot:{r.id}",
-               value := Value.of("remind", user=uid, game=game.id, location=loc),
-               (rd, rd), state=loc, window=window(a, b),
-               relations=(Relate("before"),),
-               subgoals=(_attention(f"{game.id}:remind:{uid}:attention", uid, value),))
-        for r in s.robots for a, b, loc in available_intervals(u, s.horizon)
-        if b - a >= game.reminder_duration)
-    if not remind:
+    remind = []
+    for a, b, loc in available_intervals(u, s.horizon):
+        if b - a < game.reminder_duration:
+            continue
+        value = Value.of("remind", user=uid, game=game.id, location=loc)
+        attention = _attention(f"{game.id}:remind:{uid}:attention", uid, value)
+        remind += [Option(f"robot:{r.id}", value, (rd, rd), state=loc, window=window(a, b),
+                          relations=(Relate("before"),), subgoals=(attention,))
+                   for r in s.robots]
+    if not play or not remind:
         return None
-    return (Goal(f"{game.id}:play:{uid}", play), Goal(f"{game.id}:remind:{uid}", remind))
+    return (Goal(f"{game.id}:play:{uid}", play), Goal(f"{game.id}:remind:{uid}", tuple(remind)))
 
 
 def _free_in(u: User, s: Scenario, wins: tuple[Window, ...], length: float) -> float:
