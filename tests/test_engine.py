@@ -624,15 +624,13 @@ def test_first_token_transition_keeps_slave_times() -> None:
     assert check_solution(p, res.solution) == []
 
 
-def test_insert_before_stateless_token_keeps_transition() -> None:
+def test_stateless_token_on_a_state_variable_with_transitions_is_refused() -> None:
+    """Such a token once lost the transition after it; now the model refuses it."""
     p = Problem((0, 40))
     p.state_variable("sv", initial_state="a", transitions=Transitions(lambda a, b: 5))
     p.fact("anchor", "sv", Value.of("parked"), 0, 1, state="a")
-    p.goal(job("x", "sv", (1, 1), state="a", window=(12, 13)))
-    p.goal(job("n", "sv", (1, 1), window=(10, 11)))  # no state
-    p.goal(job("y", "sv", (1, 1), state="b", window=(0, 9)))
-    res = solve(p, flaw_order="fifo")
-    assert res.status is Status.INFEASIBLE
+    with pytest.raises(ModelError, match="goal 'n'.*needs? a state|goal 'n'.*need a state"):
+        p.goal(job("n", "sv", (1, 1), window=(10, 11)))  # no state
 
 
 def test_producer_can_go_before_the_first_token() -> None:

@@ -145,7 +145,12 @@ class PlanDB:
         return DBMark(self.stn.checkpoint(), len(self._trail))
 
     def undo(self, mark: DBMark) -> None:
-        """Return to ``mark`` (which stays valid). O(changes undone)."""
+        """Return to ``mark`` (which stays valid). O(changes undone).
+
+        Raises ``ValueError`` (changing nothing) for a mark that no longer exists.
+        """
+        if not self.stn.alive(mark.stn):
+            raise ValueError(f"mark {mark!r} does not exist any more (rolled back past)")
         trail = self._trail
         while len(trail) > mark.trail:
             trail.pop()()

@@ -225,6 +225,7 @@ class Problem:
             raise ModelError(f"fact name {name!r} used twice; give each fact its own name")
         if not (isinstance(start, int) and isinstance(end, int)) or start > end:
             raise ModelError(f"fact {name!r}: start {start!r} and end {end!r} must be ints, start <= end")
+        self._need_state(timeline, state, f"fact {name!r}")
         fact = Fact(name, timeline, value, start, end, state)
         self._fact_names.add(name)
         self.facts.append(fact)
@@ -251,6 +252,16 @@ class Problem:
             raise ModelError(f"{who}: unknown timeline {name!r}; define it first with "
                              "state_variable() or resource()")
 
+    def _need_state(self, timeline: str, state: Hashable | None, who: str) -> None:
+        """On a state variable with transitions every token needs a state: a
+        stateless token there would leave the transition posted around it stale
+        once another token is inserted before it."""
+        spec = self.timelines[timeline]
+        if spec.transitions is not None and state is None:
+            raise ModelError(f"{who}: timeline {timeline!r} has transitions, so its tokens need "
+                             "a state; give state=... (the state it needs), or put the token "
+                             "on a resource")
+
     def _check_goal(self, goal: Goal) -> None:
         """Check a goal and everything it may post; shared subgoals once. O(size)."""
         if id(goal) in self._checked:
@@ -260,6 +271,7 @@ class Problem:
             raise ModelError(f"goal {goal.name!r} has no options")
         for opt in goal.options:
             self._need_timeline(opt.timeline, f"goal {goal.name!r}")
+            self._need_state(opt.timeline, opt.state, f"goal {goal.name!r}")
             lo, hi = opt.duration
             if lo < 0 or lo > hi:
                 raise ModelError(f"goal {goal.name!r}: duration {opt.duration!r} needs 0 <= lo <= hi")

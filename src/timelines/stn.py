@@ -245,6 +245,10 @@ class STN:
         self._marks.append(mark)
         return mark
 
+    def alive(self, mark: Mark) -> bool:
+        """Whether ``mark`` can still be rolled back to. O(live marks)."""
+        return any(m is mark for m in self._marks)
+
     def rollback(self, mark: Mark) -> None:
         """Undo every change since ``mark`` (which stays valid; newer marks die).
 
