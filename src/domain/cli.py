@@ -62,8 +62,10 @@ def _need_matplotlib() -> None:
     try:
         import matplotlib  # noqa: F401
     except ImportError as err:
-        raise InputError("drawing a PNG needs matplotlib: pip install 'timelines[gantt]' "
-                         "(or give --gantt FILE.html)") from err
+        raise InputError(
+            "drawing a PNG needs matplotlib: pip install 'timelines[gantt]' "
+            "(or give --gantt FILE.html)"
+        ) from err
 
 
 def _load(path: str):
@@ -87,13 +89,21 @@ def cmd_plan(args: argparse.Namespace) -> int:
     if args.gantt and Path(args.gantt).suffix.lower() == ".png":
         _need_matplotlib()
     scenario = _load(args.scenario)
-    outcome = plan_day(scenario, time_limit=args.time_limit, seed=args.seed,
-                       flaw_order=args.flaw_order, resolver_order=args.resolver_order,
-                       improve=not args.no_improve)
+    outcome = plan_day(
+        scenario,
+        time_limit=args.time_limit,
+        seed=args.seed,
+        flaw_order=args.flaw_order,
+        resolver_order=args.resolver_order,
+        improve=not args.no_improve,
+    )
     plan = outcome.plan
     if outcome.result.solution is None:
-        print(f"no plan for {args.scenario}: {outcome.result.status.value}: "
-              f"{outcome.result.explanation}", file=sys.stderr)
+        print(
+            f"no plan for {args.scenario}: {outcome.result.status.value}: "
+            f"{outcome.result.explanation}",
+            file=sys.stderr,
+        )
         return EXIT_PARTIAL
     raw = json.loads(Path(args.scenario).read_text())
     violations = validate(raw, plan)
@@ -106,6 +116,7 @@ def cmd_plan(args: argparse.Namespace) -> int:
         _write_atomic(args.output, json.dumps(plan, indent=1) + "\n")
     if args.gantt:
         from .gantt import write_gantt
+
         write_gantt(scenario, plan, args.gantt)
     print(schedule_text(scenario, plan))
     if args.output:
@@ -132,29 +143,37 @@ def schedule_text(scenario, plan: dict[str, Any]) -> str:
     """The per-robot schedule and a summary, as printed by ``timelines plan``."""
     lines = [f"Plan for {plan['scenario']}"]
     for r in scenario.robots:
-        lines.append(f"\nRobot {r.id} (battery {r.battery:g} V at {format_time(scenario.horizon.start)})")
+        lines.append(
+            f"\nRobot {r.id} (battery {r.battery:g} V at {format_time(scenario.horizon.start)})"
+        )
         for a in plan["activities"]:
             if a["robot"] != r.id:
                 continue
             window = f"[{format_time(a['earliest_start'])}..{format_time(a['latest_start'])}]"
             batt = f"{a['battery_after']:6.2f} V" if "battery_after" in a else ""
-            lines.append(f"  {format_time(a['start'])}-{format_time(a['end'])} {window:15} "
-                         f"{a['kind']:12} {_detail(a):45} {batt}")
+            lines.append(
+                f"  {format_time(a['start'])}-{format_time(a['end'])} {window:15} "
+                f"{a['kind']:12} {_detail(a):45} {batt}"
+            )
     lines.append("")
     for g in plan["games"]:
-        lines.append(f"Game {g['id']}: {format_time(g['start'])}-{format_time(g['end'])} "
-                     f"facilitated by {g['facilitator']}, players {', '.join(g['participants'])}")
+        lines.append(
+            f"Game {g['id']}: {format_time(g['start'])}-{format_time(g['end'])} "
+            f"facilitated by {g['facilitator']}, players {', '.join(g['participants'])}"
+        )
     for u in plan["unscheduled"]:
         lines.append(f"NOT SERVED {u['request']}: {u['reason']}")
     n_tp = len(scenario.telepresence)
     served_tp = sum(1 for a in plan["activities"] if a["kind"] == "telepresence")
     info = plan["planner"]
-    lines.append(f"Summary: {served_tp}/{n_tp} telepresence sessions, {len(plan['games'])}/"
-                 f"{len(scenario.bingo)} Bingo games, "
-                 f"{sum(1 for a in plan['activities'] if a['kind'] == 'remind')} reminders, "
-                 f"{sum(1 for a in plan['activities'] if a['kind'] == 'recharge')} recharges; "
-                 f"planned in {info['time_s']:.3f} s ({info['nodes']} nodes, "
-                 f"{info['backtracks']} backtracks); plan checked by the validator")
+    lines.append(
+        f"Summary: {served_tp}/{n_tp} telepresence sessions, {len(plan['games'])}/"
+        f"{len(scenario.bingo)} Bingo games, "
+        f"{sum(1 for a in plan['activities'] if a['kind'] == 'remind')} reminders, "
+        f"{sum(1 for a in plan['activities'] if a['kind'] == 'recharge')} recharges; "
+        f"planned in {info['time_s']:.3f} s ({info['nodes']} nodes, "
+        f"{info['backtracks']} backtracks); plan checked by the validator"
+    )
     return "\n".join(lines)
 
 
@@ -168,7 +187,9 @@ def cmd_validate(args: argparse.Namespace) -> int:
     except FileNotFoundError as err:
         raise InputError(f"{args.plan}: no such file") from err
     except json.JSONDecodeError as err:
-        raise InputError(f"{args.plan}: not JSON (line {err.lineno}, column {err.colno}: {err.msg})") from err
+        raise InputError(
+            f"{args.plan}: not JSON (line {err.lineno}, column {err.colno}: {err.msg})"
+        ) from err
     if not isinstance(plan, dict):
         raise InputError(f"{args.plan}: a plan is a JSON object (see formats.md)")
     violations = validate(json.loads(Path(args.scenario).read_text()), plan)
@@ -206,52 +227,88 @@ def build_parser() -> argparse.ArgumentParser:
     p = argparse.ArgumentParser(
         prog="timelines",
         description="Plan, check and export the day of a team of assistive robots "
-                    "in a retirement home (timeline-based planning).",
-        epilog="Exit codes: 0 ok, 1 some requests not served / plan invalid, 2 bad input.")
+        "in a retirement home (timeline-based planning).",
+        epilog="Exit codes: 0 ok, 1 some requests not served / plan invalid, 2 bad input.",
+    )
     sub = p.add_subparsers(dest="command", required=True, metavar="COMMAND")
 
-    pl = sub.add_parser("plan", help="plan a day and print the schedule",
-                        description="Plan every request of SCENARIO, check the plan with the "
-                                    "independent validator, print the per-robot schedule.",
-                        epilog="Exit codes: 0 every request served; 1 some not served (the plan "
-                               "with the rest is still written; 'unscheduled' says why); 2 bad "
-                               "input (nothing written); 3 the validator rejected the plan (a bug: "
-                               "nothing written). Example: timelines plan examples/paper-day.json "
-                               "-o plan.json --gantt plan.html")
+    pl = sub.add_parser(
+        "plan",
+        help="plan a day and print the schedule",
+        description="Plan every request of SCENARIO, check the plan with the "
+        "independent validator, print the per-robot schedule.",
+        epilog="Exit codes: 0 every request served; 1 some not served (the plan "
+        "with the rest is still written; 'unscheduled' says why); 2 bad "
+        "input (nothing written); 3 the validator rejected the plan (a bug: "
+        "nothing written). Example: timelines plan examples/paper-day.json "
+        "-o plan.json --gantt plan.html",
+    )
     pl.add_argument("scenario", metavar="SCENARIO", help="scenario JSON (see formats.md)")
     pl.add_argument("-o", "--output", metavar="PLAN.json", help="write the plan JSON here")
-    pl.add_argument("--gantt", metavar="FILE", help="draw a Gantt chart (.png needs matplotlib, or .html)")
-    pl.add_argument("--time-limit", type=float, default=10.0, metavar="S",
-                    help="search time limit in seconds (default 10)")
-    pl.add_argument("--seed", type=int, default=None, metavar="N",
-                    help="break heuristic ties at random with this seed (default: deterministic)")
-    pl.add_argument("--flaw-order", choices=sorted(FLAW_ORDERS), default="most-constrained",
-                    help="which open goal to work on first (default most-constrained)")
-    pl.add_argument("--resolver-order", choices=sorted(RESOLVER_ORDERS), default="balance",
-                    help="which placement to try first (default balance: earliest finish, "
-                         "preferring less loaded robots)")
-    pl.add_argument("--no-improve", action="store_true",
-                    help="keep the first plan found (by default each request the first plan "
-                         "could not serve is retried first, and a plan serving more is kept)")
+    pl.add_argument(
+        "--gantt", metavar="FILE", help="draw a Gantt chart (.png needs matplotlib, or .html)"
+    )
+    pl.add_argument(
+        "--time-limit",
+        type=float,
+        default=10.0,
+        metavar="S",
+        help="search time limit in seconds (default 10)",
+    )
+    pl.add_argument(
+        "--seed",
+        type=int,
+        default=None,
+        metavar="N",
+        help="break heuristic ties at random with this seed (default: deterministic)",
+    )
+    pl.add_argument(
+        "--flaw-order",
+        choices=sorted(FLAW_ORDERS),
+        default="most-constrained",
+        help="which open goal to work on first (default most-constrained)",
+    )
+    pl.add_argument(
+        "--resolver-order",
+        choices=sorted(RESOLVER_ORDERS),
+        default="balance",
+        help="which placement to try first (default balance: earliest finish, "
+        "preferring less loaded robots)",
+    )
+    pl.add_argument(
+        "--no-improve",
+        action="store_true",
+        help="keep the first plan found (by default each request the first plan "
+        "could not serve is retried first, and a plan serving more is kept)",
+    )
     pl.set_defaults(func=cmd_plan)
 
-    va = sub.add_parser("validate", help="check a plan against a scenario",
-                        description="Check PLAN against SCENARIO with the independent validator.")
+    va = sub.add_parser(
+        "validate",
+        help="check a plan against a scenario",
+        description="Check PLAN against SCENARIO with the independent validator.",
+    )
     va.add_argument("scenario", metavar="SCENARIO")
     va.add_argument("plan", metavar="PLAN")
     va.set_defaults(func=cmd_validate)
 
-    ge = sub.add_parser("generate", help="write a seeded generated day",
-                        description="Write a seeded day: paper (20 residents, 3 robots), "
-                                    "s40 (40, 5) or s100 (100, 10).")
+    ge = sub.add_parser(
+        "generate",
+        help="write a seeded generated day",
+        description="Write a seeded day: paper (20 residents, 3 robots), "
+        "s40 (40, 5) or s100 (100, 10).",
+    )
     ge.add_argument("--preset", choices=["paper", "s40", "s100"], default="paper")
     ge.add_argument("--seed", type=int, default=1)
     ge.add_argument("-o", "--output", required=True, metavar="FILE")
     ge.set_defaults(func=cmd_generate)
 
-    ex = sub.add_parser("export-pddl", help="write PDDL 2.2 domain and problem files",
-                        description="Translate SCENARIO to PDDL 2.2 (durative actions, numeric "
-                                    "battery, timed initial literals).")
+    ex = sub.add_parser(
+        "export-pddl",
+        help="write PDDL 2.2 domain and problem files",
+        description="Translate SCENARIO to PDDL 2.2 (durative actions, numeric "
+        "battery, timed initial literals).",
+    )
     ex.add_argument("scenario", metavar="SCENARIO")
     ex.add_argument("-o", "--output", required=True, metavar="DIR")
     ex.set_defaults(func=cmd_export_pddl)

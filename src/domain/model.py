@@ -141,24 +141,62 @@ def _robot_timeline(p: Problem, s: Scenario, r: Robot, chargers: tuple[str, ...]
         return min(s.travel_distance(loc, c) for c in chargers) / speed * rates["move"]
 
     producers = tuple(
-        Option(f"robot:{r.id}", Value.of("recharge", station=st.id, location=st.location),
-               (0, INF), state=st.location,
-               subgoals=(Goal(f"charge:{r.id}:{st.id}", (
-                   Option(f"station:{st.id}", Value.of("charging", robot=r.id), (0, INF),
-                          relations=(Relate("equals"),)),)),))
-        for st in s.stations)
-    reservoir = Reservoir(r.battery, r.battery_min, r.battery_max, usage, move_cost, reserve,
-                          producers, rate=lambda v: r.recharge_rate / 60)
+        Option(
+            f"robot:{r.id}",
+            Value.of("recharge", station=st.id, location=st.location),
+            (0, INF),
+            state=st.location,
+            subgoals=(
+                Goal(
+                    f"charge:{r.id}:{st.id}",
+                    (
+                        Option(
+                            f"station:{st.id}",
+                            Value.of("charging", robot=r.id),
+                            (0, INF),
+                            relations=(Relate("equals"),),
+                        ),
+                    ),
+                ),
+            ),
+        )
+        for st in s.stations
+    )
+    reservoir = Reservoir(
+        r.battery,
+        r.battery_min,
+        r.battery_max,
+        usage,
+        move_cost,
+        reserve,
+        producers,
+        rate=lambda v: r.recharge_rate / 60,
+    )
     transitions = Transitions(travel, lambda a, b: Value.of("move", frm=a, to=b))
-    p.state_variable(f"robot:{r.id}", initial_state=r.location, transitions=transitions,
-                     reservoir=reservoir)
+    p.state_variable(
+        f"robot:{r.id}", initial_state=r.location, transitions=transitions, reservoir=reservoir
+    )
     h0 = up(s.horizon.start)
-    p.fact(f"init:{r.id}", f"robot:{r.id}", Value.of("start", location=r.location), h0, h0,
-           state=r.location)
+    p.fact(
+        f"init:{r.id}",
+        f"robot:{r.id}",
+        Value.of("start", location=r.location),
+        h0,
+        h0,
+        state=r.location,
+    )
     h1 = down(s.horizon.end)
-    p.goal(Goal(f"dock:{r.id}", tuple(
-        Option(f"robot:{r.id}", Value.of("dock", location=c), (0, 0), state=c, window=(h1, h1))
-        for c in chargers)))
+    p.goal(
+        Goal(
+            f"dock:{r.id}",
+            tuple(
+                Option(
+                    f"robot:{r.id}", Value.of("dock", location=c), (0, 0), state=c, window=(h1, h1)
+                )
+                for c in chargers
+            ),
+        )
+    )
 
 
 def _user_timeline(p: Problem, s: Scenario, u: User) -> None:
@@ -169,8 +207,13 @@ def _user_timeline(p: Problem, s: Scenario, u: User) -> None:
         start = max(down(e.start), up(s.horizon.start))
         end = min(up(e.end), down(s.horizon.end))
         if end > start:
-            p.fact(f"busy:{u.id}:{i}", f"user:{u.id}",
-                   Value.of("busy", activity=e.activity, location=e.location), start, end)
+            p.fact(
+                f"busy:{u.id}:{i}",
+                f"user:{u.id}",
+                Value.of("busy", activity=e.activity, location=e.location),
+                start,
+                end,
+            )
 
 
 def _room_timeline(p: Problem, s: Scenario, loc: str) -> None:
@@ -181,7 +224,9 @@ def _room_timeline(p: Problem, s: Scenario, loc: str) -> None:
     for i, (w, reason) in enumerate(info.unavailable):
         start, end = max(down(w.start), up(s.horizon.start)), min(up(w.end), down(s.horizon.end))
         if end > start:
-            p.fact(f"closed:{loc}:{i}", f"room:{loc}", Value.of("closed", reason=reason), start, end)
+            p.fact(
+                f"closed:{loc}:{i}", f"room:{loc}", Value.of("closed", reason=reason), start, end
+            )
 
 
 # ---------------------------------------------------------------- goals
@@ -194,17 +239,31 @@ def _telepresence_goal(s: Scenario, req: Telepresence) -> Goal | str:
     u = s.user(req.user)
     length = req.duration
     wins = s.windows_or_horizon(req.windows)
-    spans = [c for a in available_intervals(u, s.horizon) if a[2] == u.room
-             for w in wins if (c := _clip(a[:2], w, length)) is not None]
+    spans = [
+        c
+        for a in available_intervals(u, s.horizon)
+        if a[2] == u.room
+        for w in wins
+        if (c := _clip(a[:2], w, length)) is not None
+    ]
     if not spans:
-        return (f"{u.id} is never in their room and free for {length:g} min inside "
-                f"{windows_text(wins)}")
+        return (
+            f"{u.id} is never in their room and free for {length:g} min inside {windows_text(wins)}"
+        )
     value = Value.of("telepresence", session=req.id, user=u.id, location=u.room)
     options = tuple(
-        Option(f"robot:{r.id}", value, (dur(length), dur(length)), state=u.room,
-               window=window(a, b), label=f"{r.id}",
-               subgoals=(_attention(f"{req.id}:attention", u.id, value),))
-        for r in s.robots for a, b in spans)
+        Option(
+            f"robot:{r.id}",
+            value,
+            (dur(length), dur(length)),
+            state=u.room,
+            window=window(a, b),
+            label=f"{r.id}",
+            subgoals=(_attention(f"{req.id}:attention", u.id, value),),
+        )
+        for r in s.robots
+        for a, b in spans
+    )
     return Goal(req.id, options, optional=True)
 
 
@@ -213,9 +272,17 @@ def _player_bundle(s: Scenario, game: Bingo, uid: str) -> tuple[Goal, ...] | Non
     game's interval, free of non-interruptible entries) and a reminder goal (any
     robot, wherever the resident may be disturbed, ending before the game)."""
     u = s.user(uid)
-    play = tuple(Option(f"user:{uid}", Value.of("play", game=game.id), (0, INF),
-                        window=window(a, b), relations=(Relate("equals"),))
-                 for a, b in free_intervals(u, s.horizon) if b - a >= game.duration)
+    play = tuple(
+        Option(
+            f"user:{uid}",
+            Value.of("play", game=game.id),
+            (0, INF),
+            window=window(a, b),
+            relations=(Relate("equals"),),
+        )
+        for a, b in free_intervals(u, s.horizon)
+        if b - a >= game.duration
+    )
     rd = dur(game.reminder_duration)
     remind = []
     for a, b, loc in available_intervals(u, s.horizon):
@@ -223,17 +290,30 @@ def _player_bundle(s: Scenario, game: Bingo, uid: str) -> tuple[Goal, ...] | Non
             continue
         value = Value.of("remind", user=uid, game=game.id, location=loc)
         attention = _attention(f"{game.id}:remind:{uid}:attention", uid, value)
-        remind += [Option(f"robot:{r.id}", value, (rd, rd), state=loc, window=window(a, b),
-                          relations=(Relate("before"),), subgoals=(attention,))
-                   for r in s.robots]
+        remind += [
+            Option(
+                f"robot:{r.id}",
+                value,
+                (rd, rd),
+                state=loc,
+                window=window(a, b),
+                relations=(Relate("before"),),
+                subgoals=(attention,),
+            )
+            for r in s.robots
+        ]
     if not play or not remind:
         return None
     return (Goal(f"{game.id}:play:{uid}", play), Goal(f"{game.id}:remind:{uid}", tuple(remind)))
 
 
 def _free_in(u: User, s: Scenario, wins: tuple[Window, ...], length: float) -> float:
-    return sum(max(0.0, min(b, w.end) - max(a, w.start))
-               for a, b in free_intervals(u, s.horizon) for w in wins if b - a >= length)
+    return sum(
+        max(0.0, min(b, w.end) - max(a, w.start))
+        for a, b in free_intervals(u, s.horizon)
+        for w in wins
+        if b - a >= length
+    )
 
 
 def _bingo_goal(s: Scenario, game: Bingo) -> Goal | str:
@@ -244,18 +324,39 @@ def _bingo_goal(s: Scenario, game: Bingo) -> Goal | str:
         if b is not None and _free_in(s.user(uid), s, wins, game.duration) > 0:
             bundles.append((uid, b))
     if len(bundles) < game.min_participants:
-        return (f"only {len(bundles)} of the interested residents are free for {game.duration:g} min "
-                f"inside {windows_text(wins)} (at least {game.min_participants} needed)")
+        return (
+            f"only {len(bundles)} of the interested residents are free for {game.duration:g} min "
+            f"inside {windows_text(wins)} (at least {game.min_participants} needed)"
+        )
     value = Value.of("bingo", game=game.id, location=game.location)
-    choose = Choose(f"{game.id}:players", tuple(bundles), game.min_participants,
-                    game.max_participants)
-    room = Goal(f"{game.id}:room", (Option(f"room:{game.location}", Value.of("game", game=game.id),
-                                           (0, INF), relations=(Relate("equals"),)),))
+    choose = Choose(
+        f"{game.id}:players", tuple(bundles), game.min_participants, game.max_participants
+    )
+    room = Goal(
+        f"{game.id}:room",
+        (
+            Option(
+                f"room:{game.location}",
+                Value.of("game", game=game.id),
+                (0, INF),
+                relations=(Relate("equals"),),
+            ),
+        ),
+    )
     options = tuple(
-        Option(f"robot:{r.id}", value, (dur(game.duration), dur(game.duration)),
-               state=game.location, window=window(w.start, w.end), subgoals=(room,),
-               choose=choose, label=r.id)
-        for r in s.robots for w in wins)
+        Option(
+            f"robot:{r.id}",
+            value,
+            (dur(game.duration), dur(game.duration)),
+            state=game.location,
+            window=window(w.start, w.end),
+            subgoals=(room,),
+            choose=choose,
+            label=r.id,
+        )
+        for r in s.robots
+        for w in wins
+    )
     return Goal(game.id, options, optional=True)
 
 

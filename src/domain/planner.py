@@ -21,9 +21,16 @@ class DayPlan:
     plan: dict[str, Any]
 
 
-def plan_day(scenario: Scenario, *, time_limit: float = 10.0, seed: int | None = None,
-             flaw_order: str = "most-constrained", resolver_order: str = "balance",
-             hints: dict[str, Any] | None = None, improve: bool = True) -> DayPlan:
+def plan_day(
+    scenario: Scenario,
+    *,
+    time_limit: float = 10.0,
+    seed: int | None = None,
+    flaw_order: str = "most-constrained",
+    resolver_order: str = "balance",
+    hints: dict[str, Any] | None = None,
+    improve: bool = True,
+) -> DayPlan:
     """Plan ``scenario``; the plan JSON follows formats.md.
 
     With ``improve`` (the default) the engine retries each dropped request
@@ -32,9 +39,16 @@ def plan_day(scenario: Scenario, *, time_limit: float = 10.0, seed: int | None =
     docking every robot (see ``timelines.Solver``).
     """
     model = build(scenario)
-    result = solve(model.problem, time_limit=time_limit, seed=seed, flaw_order=flaw_order,
-                   resolver_order=resolver_order, hints=hints, improve=improve,
-                   fallback=True)
+    result = solve(
+        model.problem,
+        time_limit=time_limit,
+        seed=seed,
+        flaw_order=flaw_order,
+        resolver_order=resolver_order,
+        hints=hints,
+        improve=improve,
+        fallback=True,
+    )
     info = {"engine": "timelines", "status": result.status.value, **result.stats.as_dict()}
     if result.explanation:
         info["explanation"] = result.explanation

@@ -25,8 +25,12 @@ def _minutes(seconds: float) -> float:
 
 def _activity(tok: PlannedToken, robot: str) -> dict[str, Any]:
     v = tok.value
-    act: dict[str, Any] = {"robot": robot, "kind": v.name,
-                           "start": _minutes(tok.start), "end": _minutes(tok.end)}
+    act: dict[str, Any] = {
+        "robot": robot,
+        "kind": v.name,
+        "start": _minutes(tok.start),
+        "end": _minutes(tok.end),
+    }
     if v.name == "move":
         act["from"], act["to"] = v.get("frm"), v.get("to")
     else:
@@ -45,8 +49,13 @@ def _activity(tok: PlannedToken, robot: str) -> dict[str, Any]:
 def plan_dict(model: DayModel, result: Result, planner_info: dict[str, Any]) -> dict[str, Any]:
     """The plan JSON for a solved (or partly solved) day."""
     s = model.scenario
-    plan: dict[str, Any] = {"scenario": s.name, "planner": planner_info,
-                            "activities": [], "games": [], "unscheduled": []}
+    plan: dict[str, Any] = {
+        "scenario": s.name,
+        "planner": planner_info,
+        "activities": [],
+        "games": [],
+        "unscheduled": [],
+    }
     sol = result.solution
     if sol is None:
         for req in [t.id for t in s.telepresence] + [g.id for g in s.bingo]:
@@ -66,9 +75,16 @@ def plan_dict(model: DayModel, result: Result, planner_info: dict[str, Any]) -> 
         if played:
             a = played[0]
             taken = sol.decisions.get(f"{game.id}:players#taken", ())
-            plan["games"].append({"id": game.id, "start": a["start"], "end": a["end"],
-                                  "facilitator": a["robot"], "location": a["location"],
-                                  "participants": list(taken)})
+            plan["games"].append(
+                {
+                    "id": game.id,
+                    "start": a["start"],
+                    "end": a["end"],
+                    "facilitator": a["robot"],
+                    "location": a["location"],
+                    "participants": list(taken),
+                }
+            )
     dropped = dict(sol.dropped)
     for req in [t for t in s.telepresence] + [g for g in s.bingo]:
         if req.id in model.unservable:
@@ -76,8 +92,9 @@ def plan_dict(model: DayModel, result: Result, planner_info: dict[str, Any]) -> 
         elif req.id in dropped:
             reason = _drop_reason(model, req.id)
             detail = engine_detail(dropped[req.id])
-            plan["unscheduled"].append({"request": req.id,
-                                        "reason": f"{reason} ({detail})" if detail else reason})
+            plan["unscheduled"].append(
+                {"request": req.id, "reason": f"{reason} ({detail})" if detail else reason}
+            )
     return plan
 
 
@@ -90,8 +107,10 @@ def engine_detail(reason: str) -> str:
     ``robot A has no free 30 min in 09:30-10:00``."""
     parts = []
     for kind, name, length, lo, hi in _NO_SLOT.findall(reason):
-        parts.append(f"{kind} {name} has no free {int(length) / 60:g} min in "
-                     f"{format_time(int(lo) / 60)}-{format_time(int(hi) / 60)}")
+        parts.append(
+            f"{kind} {name} has no free {int(length) / 60:g} min in "
+            f"{format_time(int(lo) / 60)}-{format_time(int(hi) / 60)}"
+        )
     return "; ".join(dict.fromkeys(parts))
 
 
@@ -100,13 +119,17 @@ def _drop_reason(model: DayModel, rid: str) -> str:
     s = model.scenario
     for t in s.telepresence:
         if t.id == rid:
-            return (f"no robot can be with {t.user} in their room for {t.duration:g} min inside "
-                    f"{windows_text(s.windows_or_horizon(t.windows))} while they are free: the "
-                    "robots are busy, cannot get there in time, or would run short of battery")
+            return (
+                f"no robot can be with {t.user} in their room for {t.duration:g} min inside "
+                f"{windows_text(s.windows_or_horizon(t.windows))} while they are free: the "
+                "robots are busy, cannot get there in time, or would run short of battery"
+            )
     for g in s.bingo:
         if g.id == rid:
-            return (f"no time inside {windows_text(s.windows_or_horizon(g.windows))} when "
-                    f"{g.location} is open, a robot can facilitate and at least "
-                    f"{g.min_participants} interested residents are free and can be "
-                    "reminded beforehand")
+            return (
+                f"no time inside {windows_text(s.windows_or_horizon(g.windows))} when "
+                f"{g.location} is open, a robot can facilitate and at least "
+                f"{g.min_participants} interested residents are free and can be "
+                "reminded beforehand"
+            )
     return "could not be placed"

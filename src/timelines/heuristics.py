@@ -13,7 +13,7 @@ from collections.abc import Callable, Sequence
 from typing import Any
 
 from .flaws import GoalFlaw
-from .plan import INF, PlanDB
+from .plan import PlanDB
 from .resolvers import Place, Resolver
 
 
@@ -35,14 +35,16 @@ def _window_slack(flaw: GoalFlaw, db: PlanDB) -> float:
 
 
 def _deadline(flaw: GoalFlaw, db: PlanDB) -> float:
-    return min((opt.window[1] if opt.window is not None else db.h1)
-               for opt in flaw.open.goal.options)
+    return min(
+        (opt.window[1] if opt.window is not None else db.h1) for opt in flaw.open.goal.options
+    )
 
 
 def most_constrained(db: PlanDB, flaws: Sequence[GoalFlaw]) -> GoalFlaw:
     """Fewest options, then least window slack (ties: agenda order)."""
-    return min(flaws, key=lambda f: (f.open.goal.priority, len(f.open.goal.options),
-                                     _window_slack(f, db)))
+    return min(
+        flaws, key=lambda f: (f.open.goal.priority, len(f.open.goal.options), _window_slack(f, db))
+    )
 
 
 def least_slack(db: PlanDB, flaws: Sequence[GoalFlaw]) -> GoalFlaw:
@@ -89,8 +91,10 @@ def _hint_gap(res: Resolver, hints: dict[str, Any] | None) -> float:
 def earliest_finish(resolvers: list[Resolver], hints: dict[str, Any] | None) -> list[Resolver]:
     """Hinted decisions first, then the placement that can finish first; a
     Drop always last (a request is given up only when nothing else works)."""
-    return sorted(resolvers, key=lambda r: (r.kind == "drop", _hint_rank(r, hints),
-                                            _hint_gap(r, hints), r.score))
+    return sorted(
+        resolvers,
+        key=lambda r: (r.kind == "drop", _hint_rank(r, hints), _hint_gap(r, hints), r.score),
+    )
 
 
 def as_generated(resolvers: list[Resolver], hints: dict[str, Any] | None) -> list[Resolver]:
@@ -102,10 +106,14 @@ def balance(resolvers: list[Resolver], hints: dict[str, Any] | None) -> list[Res
     """Earliest finish plus 60 time units (a minute, in seconds) per unit of load:
     one per token already on the lane, ten for a fully spent reservoir (battery).
     Spreads work over timelines and away from drained ones."""
+
     def key(r: Resolver) -> float:
         return r.score + 60 * r.load if isinstance(r, Place) else r.score
-    return sorted(resolvers, key=lambda r: (r.kind == "drop", _hint_rank(r, hints),
-                                            _hint_gap(r, hints), key(r)))
+
+    return sorted(
+        resolvers,
+        key=lambda r: (r.kind == "drop", _hint_rank(r, hints), _hint_gap(r, hints), key(r)),
+    )
 
 
 RESOLVER_ORDERS: dict[str, Callable[[list[Resolver], dict[str, Any] | None], list[Resolver]]] = {

@@ -62,7 +62,9 @@ class TimelineState:
         return self.spec.name
 
 
-def relation_edges(kind: str, a: Token, b: Token, lo: int, hi: float) -> list[tuple[int, int, float, float]]:
+def relation_edges(
+    kind: str, a: Token, b: Token, lo: int, hi: float
+) -> list[tuple[int, int, float, float]]:
     """STN constraints ``(u, v, lo, hi)`` meaning ``a KIND b``.
 
     before: ``b.start - a.end in [lo, hi]``; after: ``a.start - b.end in [lo, hi]``;
@@ -173,12 +175,22 @@ class PlanDB:
                 self.decisions[key] = old
             else:
                 del self.decisions[key]
+
         self._trail.append(back)
 
     # ---------------------------------------------------------------- tokens
-    def new_token(self, name: str, timeline: str, value: Value, duration: tuple[int, float],
-                  state: Hashable | None, *, fixed: bool = False, goal: str | None = None,
-                  option: Option | None = None) -> Token:
+    def new_token(
+        self,
+        name: str,
+        timeline: str,
+        value: Value,
+        duration: tuple[int, float],
+        state: Hashable | None,
+        *,
+        fixed: bool = False,
+        goal: str | None = None,
+        option: Option | None = None,
+    ) -> Token:
         """Create a token (two timepoints inside the horizon, duration bounds).
 
         Raises :class:`timelines.stn.Inconsistent` if the bounds cannot hold;
@@ -187,8 +199,19 @@ class PlanDB:
         stn = self.stn
         s = stn.add_timepoint(f"{name}.start")
         e = stn.add_timepoint(f"{name}.end")
-        tok = Token(len(self.tokens), name, timeline, value, s, e, duration, state,
-                    fixed=fixed, goal=goal, option=option)
+        tok = Token(
+            len(self.tokens),
+            name,
+            timeline,
+            value,
+            s,
+            e,
+            duration,
+            state,
+            fixed=fixed,
+            goal=goal,
+            option=option,
+        )
         self.tokens.append(tok)
         self._trail.append(lambda: self._pop_token())
         stn.add_constraint(stn.origin, s, self.h0, self.h1)
@@ -236,6 +259,7 @@ class PlanDB:
         def back() -> None:
             seq.pop(pos)
             tl.stamp = old_stamp
+
         self._trail.append(back)
 
     def order(self, a: Token, b: Token, gap: int) -> None:
@@ -266,8 +290,14 @@ class PlanDB:
     def add_fact(self, fact: Fact) -> Token:
         """Place a fact: a fixed token at its times, sequenced on its timeline."""
         tl = self.timelines[fact.timeline]
-        tok = self.new_token(fact.name, fact.timeline, fact.value,
-                             (fact.end - fact.start, fact.end - fact.start), fact.state, fixed=True)
+        tok = self.new_token(
+            fact.name,
+            fact.timeline,
+            fact.value,
+            (fact.end - fact.start, fact.end - fact.start),
+            fact.state,
+            fixed=True,
+        )
         self.stn.add_constraint(self.stn.origin, tok.start, fact.start, fact.start)
         lane, pos = self._fact_slot(tl, fact)
         self.insert(tok, lane, pos)
@@ -285,8 +315,10 @@ class PlanDB:
             next_ok = pos == len(seq) or self.stn.earliest(seq[pos].start) >= fact.end
             if prev_ok and next_ok:
                 return li, pos
-        raise ValueError(f"fact {fact.name!r} overlaps other facts on {tl.name} beyond its capacity "
-                         f"{tl.spec.capacity}")
+        raise ValueError(
+            f"fact {fact.name!r} overlaps other facts on {tl.name} beyond its capacity "
+            f"{tl.spec.capacity}"
+        )
 
     # ------------------------------------------------------------------ views
     def earliest(self, tp: int) -> float:
@@ -303,13 +335,21 @@ class PlanDB:
             for lane in tl.lanes:
                 seq = lane.tokens
                 for i, tok in enumerate(seq):
-                    assert self.h0 <= self.stn.earliest(tok.start) <= self.stn.latest(tok.end) <= self.h1
+                    assert (
+                        self.h0
+                        <= self.stn.earliest(tok.start)
+                        <= self.stn.latest(tok.end)
+                        <= self.h1
+                    )
                     gap = self.setup(tl, prev_state(seq, i, tl), tok.state)
                     if i == 0:
-                        assert self.stn.earliest(tok.start) >= self.h0 + gap, f"{tok} leaves too early"
+                        assert self.stn.earliest(tok.start) >= self.h0 + gap, (
+                            f"{tok} leaves too early"
+                        )
                     else:
-                        assert self.stn.distance(tok.start, seq[i - 1].end) <= -gap, \
+                        assert self.stn.distance(tok.start, seq[i - 1].end) <= -gap, (
                             f"{seq[i - 1]} not {gap} before {tok}"
+                        )
 
 
 def prev_state(seq: list[Token], pos: int, tl: TimelineState) -> Hashable | None:

@@ -23,8 +23,16 @@ INF = math.inf
 
 #: Allen relations between two tokens ``a REL b``, compiled by :mod:`timelines.plan`.
 RELATIONS = (
-    "before", "after", "meets", "met_by", "equals", "during", "contains",
-    "starts", "ends", "overlaps",
+    "before",
+    "after",
+    "meets",
+    "met_by",
+    "equals",
+    "during",
+    "contains",
+    "starts",
+    "ends",
+    "overlaps",
 )
 
 
@@ -137,7 +145,8 @@ class Transitions:
 
     duration: Callable[[Hashable, Hashable], int | None]
     value: Callable[[Hashable, Hashable], Value] = field(
-        default=lambda a, b: Value.of("transition", frm=a, to=b))
+        default=lambda a, b: Value.of("transition", frm=a, to=b)
+    )
 
 
 @dataclass
@@ -163,7 +172,9 @@ class Reservoir:
 
     def __post_init__(self) -> None:
         if not self.lo <= self.initial <= self.hi:
-            raise ModelError(f"reservoir initial level {self.initial} outside [{self.lo}, {self.hi}]")
+            raise ModelError(
+                f"reservoir initial level {self.initial} outside [{self.lo}, {self.hi}]"
+            )
 
 
 @dataclass
@@ -205,9 +216,14 @@ class Problem:
         self._goal_names: set[str] = set()
         self._checked: dict[int, object] = {}  # id -> goal/choice already checked (kept alive)
 
-    def state_variable(self, name: str, *, initial_state: Hashable | None = None,
-                       transitions: Transitions | None = None,
-                       reservoir: Reservoir | None = None) -> TimelineSpec:
+    def state_variable(
+        self,
+        name: str,
+        *,
+        initial_state: Hashable | None = None,
+        transitions: Transitions | None = None,
+        reservoir: Reservoir | None = None,
+    ) -> TimelineSpec:
         """Add a state variable: tokens never overlap; gaps change state by transitions."""
         return self._add(TimelineSpec(name, 1, transitions, reservoir, initial_state))
 
@@ -217,14 +233,23 @@ class Problem:
             raise ModelError(f"resource {name!r}: capacity must be an int >= 1, got {capacity!r}")
         return self._add(TimelineSpec(name, capacity))
 
-    def fact(self, name: str, timeline: str, value: Value, start: int, end: int,
-             state: Hashable | None = None) -> Fact:
+    def fact(
+        self,
+        name: str,
+        timeline: str,
+        value: Value,
+        start: int,
+        end: int,
+        state: Hashable | None = None,
+    ) -> Fact:
         """Add a fixed token on ``timeline`` over ``[start, end]``."""
         self._need_timeline(timeline, f"fact {name!r}")
         if name in self._fact_names:
             raise ModelError(f"fact name {name!r} used twice; give each fact its own name")
         if not (isinstance(start, int) and isinstance(end, int)) or start > end:
-            raise ModelError(f"fact {name!r}: start {start!r} and end {end!r} must be ints, start <= end")
+            raise ModelError(
+                f"fact {name!r}: start {start!r} and end {end!r} must be ints, start <= end"
+            )
         self._need_state(timeline, state, f"fact {name!r}")
         fact = Fact(name, timeline, value, start, end, state)
         self._fact_names.add(name)
@@ -249,8 +274,10 @@ class Problem:
 
     def _need_timeline(self, name: str, who: str) -> None:
         if name not in self.timelines:
-            raise ModelError(f"{who}: unknown timeline {name!r}; define it first with "
-                             "state_variable() or resource()")
+            raise ModelError(
+                f"{who}: unknown timeline {name!r}; define it first with "
+                "state_variable() or resource()"
+            )
 
     def _need_state(self, timeline: str, state: Hashable | None, who: str) -> None:
         """On a state variable with transitions every token needs a state: a
@@ -258,9 +285,11 @@ class Problem:
         once another token is inserted before it."""
         spec = self.timelines[timeline]
         if spec.transitions is not None and state is None:
-            raise ModelError(f"{who}: timeline {timeline!r} has transitions, so its tokens need "
-                             "a state; give state=... (the state it needs), or put the token "
-                             "on a resource")
+            raise ModelError(
+                f"{who}: timeline {timeline!r} has transitions, so its tokens need "
+                "a state; give state=... (the state it needs), or put the token "
+                "on a resource"
+            )
 
     def _check_goal(self, goal: Goal) -> None:
         """Check a goal and everything it may post; shared subgoals once. O(size)."""
@@ -274,11 +303,15 @@ class Problem:
             self._need_state(opt.timeline, opt.state, f"goal {goal.name!r}")
             lo, hi = opt.duration
             if lo < 0 or lo > hi:
-                raise ModelError(f"goal {goal.name!r}: duration {opt.duration!r} needs 0 <= lo <= hi")
+                raise ModelError(
+                    f"goal {goal.name!r}: duration {opt.duration!r} needs 0 <= lo <= hi"
+                )
             for rel in opt.relations:
                 if rel.target != "master" and rel.target not in self._fact_names:
-                    raise ModelError(f"goal {goal.name!r}: relation target {rel.target!r} is "
-                                     "neither 'master' nor a fact name")
+                    raise ModelError(
+                        f"goal {goal.name!r}: relation target {rel.target!r} is "
+                        "neither 'master' nor a fact name"
+                    )
             for sub in opt.subgoals:
                 self._check_goal(sub)
             if opt.choose is not None and id(opt.choose) not in self._checked:

@@ -47,8 +47,10 @@ class Violation:
     def describe(self) -> str:
         st = self.step
         what = st.token.name if st.token is not None else f"transition {st.frm}->{st.to}"
-        return (f"{self.timeline}: level {st.after:.3f} after {what} is below the "
-                f"{st.required:.3f} it needs")
+        return (
+            f"{self.timeline}: level {st.after:.3f} after {what} is below the "
+            f"{st.required:.3f} it needs"
+        )
 
 
 def steps(tl: TimelineState) -> list[Step]:
@@ -61,7 +63,9 @@ def steps(tl: TimelineState) -> list[Step]:
     for i, tok in enumerate(tl.lanes[0].tokens):
         if tok.state is not None and state is not None and tok.state != state:
             after = level + res.transition_usage(state, tok.state)
-            out.append(Step(i, None, state, tok.state, level, after, res.lo + res.reserve(tok.state)))
+            out.append(
+                Step(i, None, state, tok.state, level, after, res.lo + res.reserve(tok.state))
+            )
             level = after
         if tok.state is not None:
             state = tok.state

@@ -41,8 +41,9 @@ class Place:
 
     def apply(self, db: PlanDB) -> None:
         goal, opt = self.open.goal, self.option
-        tok = db.new_token(goal.name, opt.timeline, opt.value, opt.duration, opt.state,
-                           goal=goal.name, option=opt)
+        tok = db.new_token(
+            goal.name, opt.timeline, opt.value, opt.duration, opt.state, goal=goal.name, option=opt
+        )
         if opt.window is not None:
             lo, hi = opt.window
             db.stn.add_constraint(db.stn.origin, tok.start, lo, INF)
@@ -55,8 +56,9 @@ class Place:
             db.stn.add_constraint(db.stn.origin, tok.start, pin, pin)
         db.insert(tok, self.lane, self.pos)
         finish_goal(db, self.open, tok)
-        db.set_decision(goal.name, (self.option_index, opt.timeline, self.lane,
-                                    db.stn.earliest(tok.start)))
+        db.set_decision(
+            goal.name, (self.option_index, opt.timeline, self.lane, db.stn.earliest(tok.start))
+        )
 
     def describe(self) -> str:
         return f"place {self.open.goal.name} on {self.option.timeline} at position {self.pos}"
@@ -71,7 +73,9 @@ def finish_goal(db: PlanDB, open_goal: OpenGoal, tok: Token) -> None:
     db.set_attr("open_goals", rest)
     if opt.choose is not None:
         ch = opt.choose
-        db.set_attr("choices", db.choices + (OpenChoice(ch.name, ch.candidates, ch.min, ch.max, tok),))
+        db.set_attr(
+            "choices", db.choices + (OpenChoice(ch.name, ch.candidates, ch.min, ch.max, tok),)
+        )
 
 
 @dataclass
@@ -103,12 +107,15 @@ class Take:
     def apply(self, db: PlanDB) -> None:
         ch = self.choice
         label, bundle = ch.candidates[self.index]
-        new = OpenChoice(ch.name, ch.candidates, ch.lo, ch.hi, ch.master, self.index + 1,
-                         ch.taken + (label,))
+        new = OpenChoice(
+            ch.name, ch.candidates, ch.lo, ch.hi, ch.master, self.index + 1, ch.taken + (label,)
+        )
         keep = len(new.taken) < ch.hi and new.next_index < len(ch.candidates)
         others = tuple(c for c in db.choices if c is not ch)
         db.set_attr("choices", others + ((new,) if keep else ()))
-        db.set_attr("open_goals", db.open_goals + tuple(OpenGoal(g, ch.master, True) for g in bundle))
+        db.set_attr(
+            "open_goals", db.open_goals + tuple(OpenGoal(g, ch.master, True) for g in bundle)
+        )
         db.set_decision(f"{ch.name}#taken", new.taken)
 
     def describe(self) -> str:
@@ -145,13 +152,22 @@ class Produce:
     def apply(self, db: PlanDB) -> None:
         opt = self.option
         name = f"{opt.value.name}@{self.timeline}#{len(db.tokens)}"
-        tok = db.new_token(name, self.timeline, opt.value, (self.duration, self.duration), opt.state,
-                           goal=None, option=opt)
+        tok = db.new_token(
+            name,
+            self.timeline,
+            opt.value,
+            (self.duration, self.duration),
+            opt.state,
+            goal=None,
+            option=opt,
+        )
         db.insert(tok, 0, self.pos)
         _check_useful(db.timelines[self.timeline], tok)
         # each refill's subgoals get names of their own (a template serves many refills)
-        subs = tuple(OpenGoal(dataclasses.replace(sub, name=f"{name}/{sub.name}"), tok, True)
-                     for sub in opt.subgoals)
+        subs = tuple(
+            OpenGoal(dataclasses.replace(sub, name=f"{name}/{sub.name}"), tok, True)
+            for sub in opt.subgoals
+        )
         db.set_attr("open_goals", db.open_goals + subs)
 
     def describe(self) -> str:
@@ -189,7 +205,9 @@ def goal_resolvers(db: PlanDB, flaw: GoalFlaw) -> Iterator[Resolver]:
         yield Drop(og, why or "no option fits")
 
 
-def _placements(db: PlanDB, og: OpenGoal, oi: int, opt: Option, reasons: list[str]) -> Iterator[Place]:
+def _placements(
+    db: PlanDB, og: OpenGoal, oi: int, opt: Option, reasons: list[str]
+) -> Iterator[Place]:
     tl = db.timelines[opt.timeline]
     lo_w: float
     hi_w: float
@@ -226,8 +244,9 @@ def _placements(db: PlanDB, og: OpenGoal, oi: int, opt: Option, reasons: list[st
             elif prev is not None and db.earliest(prev.end) > hi_w:
                 break
         if not fitted:
-            reasons.append(f"{opt.timeline} has no free slot of {dmin} inside "
-                           f"[{_t(lo_w)}, {_t(hi_w)}]")
+            reasons.append(
+                f"{opt.timeline} has no free slot of {dmin} inside [{_t(lo_w)}, {_t(hi_w)}]"
+            )
 
 
 def spent_share(db: PlanDB, tl) -> float:
@@ -297,8 +316,10 @@ def reservoir_resolvers(db: PlanDB, flaw: ReservoirFlaw) -> Iterator[Resolver]:
     seq = tl.lanes[0].tokens
     producers = set(map(id, res.producers))
     for pos in range(v.step.index, -1, -1):
-        if any(0 <= i < len(seq) and seq[i].option is not None and id(seq[i].option) in producers
-               for i in (pos - 1, pos)):
+        if any(
+            0 <= i < len(seq) and seq[i].option is not None and id(seq[i].option) in producers
+            for i in (pos - 1, pos)
+        ):
             continue  # next to a refill: that one should have lasted longer (no stacking)
         level = _level_before(v, pos)
         state = prev_state(seq, pos, tl)
@@ -309,7 +330,9 @@ def reservoir_resolvers(db: PlanDB, flaw: ReservoirFlaw) -> Iterator[Resolver]:
                 continue
             level_at = level + _move(res, state, opt.state)
             # the detour to the producer and back costs extra on top of the deficit
-            detour = _move(res, state, opt.state) + _move(res, opt.state, nxt) - _move(res, state, nxt)
+            detour = (
+                _move(res, state, opt.state) + _move(res, opt.state, nxt) - _move(res, state, nxt)
+            )
             need = (v.step.required - v.step.after) - detour
             full = max(math.ceil((res.hi - level_at) / rate), 1)
             enough = max(math.ceil(need / rate + 1e-9), 1)

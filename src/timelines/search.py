@@ -60,11 +60,16 @@ class Stats:
     flaws: dict[str, int] = field(default_factory=dict)
 
     def as_dict(self) -> dict[str, Any]:
-        return {"nodes": self.nodes, "backtracks": self.backtracks,
-                "failed_resolvers": self.failed_resolvers, "restarts": self.restarts,
-                "improvements": self.improvements, "fallback": self.fallback,
-                "time_s": round(self.time_s, 4),
-                "flaws": dict(self.flaws)}
+        return {
+            "nodes": self.nodes,
+            "backtracks": self.backtracks,
+            "failed_resolvers": self.failed_resolvers,
+            "restarts": self.restarts,
+            "improvements": self.improvements,
+            "fallback": self.fallback,
+            "time_s": round(self.time_s, 4),
+            "flaws": dict(self.flaws),
+        }
 
 
 @dataclass
@@ -115,18 +120,32 @@ def select_flaw(db: PlanDB, flaw_order: str, promote: frozenset[str] = frozenset
 class Solver:
     """One configured search over a problem."""
 
-    def __init__(self, problem: Problem, *, flaw_order: str = "most-constrained",
-                 resolver_order: str = "earliest-finish", time_limit: float = 10.0,
-                 node_limit: int = 200_000, hints: dict[str, Any] | None = None,
-                 pins: dict[str, int] | None = None,
-                 check: bool = False, seed: int | None = None, restarts: int = 0,
-                 improve: bool = False, fallback: bool = False,
-                 goal_backtracks: float = 60, node_backtracks: float = 8):
+    def __init__(
+        self,
+        problem: Problem,
+        *,
+        flaw_order: str = "most-constrained",
+        resolver_order: str = "earliest-finish",
+        time_limit: float = 10.0,
+        node_limit: int = 200_000,
+        hints: dict[str, Any] | None = None,
+        pins: dict[str, int] | None = None,
+        check: bool = False,
+        seed: int | None = None,
+        restarts: int = 0,
+        improve: bool = False,
+        fallback: bool = False,
+        goal_backtracks: float = 60,
+        node_backtracks: float = 8,
+    ):
         if flaw_order not in FLAW_ORDERS:
-            raise ValueError(f"flaw_order {flaw_order!r} unknown; choose from {sorted(FLAW_ORDERS)}")
+            raise ValueError(
+                f"flaw_order {flaw_order!r} unknown; choose from {sorted(FLAW_ORDERS)}"
+            )
         if resolver_order not in RESOLVER_ORDERS:
-            raise ValueError(f"resolver_order {resolver_order!r} unknown; "
-                             f"choose from {sorted(RESOLVER_ORDERS)}")
+            raise ValueError(
+                f"resolver_order {resolver_order!r} unknown; choose from {sorted(RESOLVER_ORDERS)}"
+            )
         self.problem = problem
         self.flaw_order = flaw_order
         self.resolver_order = resolver_order
@@ -177,8 +196,10 @@ class Solver:
         """The greedy pass, then the drop-every-optional-goal pass."""
         bounds = self.goal_backtracks, self.node_backtracks
         result = Result(Status.LIMIT, None, self.stats)
-        for mode, goal_bt, deadline in (("greedy", 0, end),
-                                        ("required-only", -1, max(end, time.perf_counter() + 1.0))):
+        for mode, goal_bt, deadline in (
+            ("greedy", 0, end),
+            ("required-only", -1, max(end, time.perf_counter() + 1.0)),
+        ):
             self.goal_backtracks, self.node_backtracks = goal_bt, 0
             self._deadline = deadline
             self._nodes_from = self.stats.nodes
@@ -200,8 +221,11 @@ class Solver:
             result = self._run(t0)
             self.goal_backtracks, self.node_backtracks = bounds
         attempt = 0
-        while result.status is Status.LIMIT and attempt < self.restarts and \
-                time.perf_counter() < self._deadline:
+        while (
+            result.status is Status.LIMIT
+            and attempt < self.restarts
+            and time.perf_counter() < self._deadline
+        ):
             attempt += 1
             self._rng = random.Random((self.seed or 0) * 7919 + attempt)
             self._nodes_from = self.stats.nodes
@@ -234,8 +258,11 @@ class Solver:
             finally:
                 self.promote = frozenset()
                 self.hints = base_hints
-            if cand.solved and cand.solution is not None and \
-                    len(cand.solution.dropped) < len(best.solution.dropped):
+            if (
+                cand.solved
+                and cand.solution is not None
+                and len(cand.solution.dropped) < len(best.solution.dropped)
+            ):
                 self.stats.improvements += 1
                 best = cand
         best.stats.time_s = time.perf_counter() - t0
@@ -249,8 +276,12 @@ class Solver:
                 db.add_fact(fact)
         except (Inconsistent, ValueError) as err:
             self.stats.time_s = time.perf_counter() - t0
-            return Result(Status.INFEASIBLE, None, self.stats, f"the facts contradict each other: {err}")
-        db.set_attr("open_goals", tuple(OpenGoal(g, None, not g.optional) for g in self.problem.goals))
+            return Result(
+                Status.INFEASIBLE, None, self.stats, f"the facts contradict each other: {err}"
+            )
+        db.set_attr(
+            "open_goals", tuple(OpenGoal(g, None, not g.optional) for g in self.problem.goals)
+        )
         self._why = ""
         self._path: list[str | None] = []
         self._jump: int | None = None
@@ -259,14 +290,22 @@ class Solver:
             ok = self._dfs(db)
         except _Limit:
             self.stats.time_s = time.perf_counter() - t0
-            return Result(Status.LIMIT, None, self.stats,
-                          f"stopped after {self.stats.nodes} nodes / {self.stats.time_s:.2f}s")
+            return Result(
+                Status.LIMIT,
+                None,
+                self.stats,
+                f"stopped after {self.stats.nodes} nodes / {self.stats.time_s:.2f}s",
+            )
         if not ok and self._cut:
             self.stats.time_s = time.perf_counter() - t0
-            return Result(Status.LIMIT, None, self.stats,
-                          "gave up: bounded backtracking cut the search (node_backtracks="
-                          f"{self.node_backtracks}); pass node_backtracks=math.inf for a "
-                          f"complete search. Last failure: {self._why}")
+            return Result(
+                Status.LIMIT,
+                None,
+                self.stats,
+                "gave up: bounded backtracking cut the search (node_backtracks="
+                f"{self.node_backtracks}); pass node_backtracks=math.inf for a "
+                f"complete search. Last failure: {self._why}",
+            )
         if not ok:
             self.stats.time_s = time.perf_counter() - t0
             return Result(Status.INFEASIBLE, None, self.stats, self._why or "no plan exists")

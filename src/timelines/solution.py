@@ -123,14 +123,47 @@ def _planned_transition(db: PlanDB, tl: TimelineState, trans, level) -> PlannedT
     assert tl.spec.transitions is not None
     value = tl.spec.transitions.value(frm, to)
     before, after = level if level is not None else (None, None)
-    return PlannedToken(f"{tl.name}:{frm}->{to}@{int(db.earliest(s))}", tl.name, value, to,
-                        db.earliest(s), db.earliest(e), db.earliest(s), db.latest(s), db.latest(e),
-                        False, None, True, frm, to, before, after, s, e)
+    return PlannedToken(
+        f"{tl.name}:{frm}->{to}@{int(db.earliest(s))}",
+        tl.name,
+        value,
+        to,
+        db.earliest(s),
+        db.earliest(e),
+        db.earliest(s),
+        db.latest(s),
+        db.latest(e),
+        False,
+        None,
+        True,
+        frm,
+        to,
+        before,
+        after,
+        s,
+        e,
+    )
 
 
 def _planned(db: PlanDB, tok: Token, level) -> PlannedToken:
     before, after = level if level is not None else (None, None)
-    return PlannedToken(tok.name, tok.timeline, tok.value, tok.state,
-                        db.earliest(tok.start), db.earliest(tok.end),
-                        db.earliest(tok.start), db.latest(tok.start), db.latest(tok.end),
-                        tok.fixed, tok.goal, False, None, None, before, after, tok.start, tok.end)
+    return PlannedToken(
+        tok.name,
+        tok.timeline,
+        tok.value,
+        tok.state,
+        db.earliest(tok.start),
+        db.earliest(tok.end),
+        db.earliest(tok.start),
+        db.latest(tok.start),
+        db.latest(tok.end),
+        tok.fixed,
+        tok.goal,
+        False,
+        None,
+        None,
+        before,
+        after,
+        tok.start,
+        tok.end,
+    )

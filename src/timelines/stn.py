@@ -57,10 +57,10 @@ class Inconsistent(TimelinesError):
         self.cycle = list(cycle)
         self.names = dict(names)
         total = sum(w for _, _, w in self.cycle)
-        steps = ", ".join(
-            f"t({names[v]}) - t({names[u]}) <= {_fmt(w)}" for u, v, w in self.cycle
+        steps = ", ".join(f"t({names[v]}) - t({names[u]}) <= {_fmt(w)}" for u, v, w in self.cycle)
+        super().__init__(
+            f"inconsistent temporal constraints (cycle of weight {_fmt(total)}): {steps}"
         )
-        super().__init__(f"inconsistent temporal constraints (cycle of weight {_fmt(total)}): {steps}")
 
 
 def _fmt(w: float) -> str:
@@ -85,7 +85,9 @@ def _check_bound(value: object, arg: str, allowed_inf: float) -> float:
     if isinstance(value, (float, np.floating)):
         f = float(value)
         if math.isnan(f):
-            raise ValueError(f"{arg} is NaN; give an int or {'-' if allowed_inf < 0 else ''}math.inf")
+            raise ValueError(
+                f"{arg} is NaN; give an int or {'-' if allowed_inf < 0 else ''}math.inf"
+            )
         if f == allowed_inf:
             return f
         if math.isinf(f):
@@ -259,8 +261,10 @@ class STN:
         while i >= 0 and marks[i] is not mark:
             i -= 1
         if i < 0:
-            raise ValueError(f"mark {mark!r} does not exist any more (rolled back past, or not from this STN)")
-        del marks[i + 1:]
+            raise ValueError(
+                f"mark {mark!r} does not exist any more (rolled back past, or not from this STN)"
+            )
+        del marks[i + 1 :]
         self._undo_to(mark.trail_length)
 
     def _undo_to(self, length: int) -> None:
@@ -293,7 +297,9 @@ class STN:
         if isinstance(tp, bool) or not isinstance(tp, (int, np.integer)):
             raise TypeError(f"{arg} must be a timepoint id (int), got {tp!r}")
         if not 0 <= tp < len(self._succ):
-            raise ValueError(f"{arg} = {tp} is not a timepoint of this STN (it has {len(self._succ)})")
+            raise ValueError(
+                f"{arg} = {tp} is not a timepoint of this STN (it has {len(self._succ)})"
+            )
 
     def _p(self, x: int) -> float:
         """The potential of ``x``: its latest time when bounded, else ``_pot[x]``."""
@@ -357,7 +363,9 @@ class STN:
                 if cand < lat[y]:
                     if y == u:
                         parent[u] = x
-                        raise Inconsistent(self._cycle_from(u, v, w, parent), self._cycle_names(parent))
+                        raise Inconsistent(
+                            self._cycle_from(u, v, w, parent), self._cycle_names(parent)
+                        )
                     if y not in p_old:
                         ly = lat[y]
                         if ly == INF:
@@ -377,8 +385,9 @@ class STN:
                 if lat[z] == INF and lat[x] > pot[z] + wz:
                     self._raise_potential(z, lat[x] - (pot[z] + wz), stop=-1, edge=(z, x, wz))
 
-    def _raise_potential(self, start: int, delta: float, stop: int,
-                         edge: tuple[int, int, float]) -> None:
+    def _raise_potential(
+        self, start: int, delta: float, stop: int, edge: tuple[int, int, float]
+    ) -> None:
         """Raise ``_pot`` from ``start`` backward over in-edges (all unbounded
         timepoints) until every edge holds; reaching ``stop`` is a negative cycle.
 
@@ -425,7 +434,9 @@ class STN:
                     parent[y] = x
                     heapq.heappush(heap, (-need, y))
 
-    def _cycle_from(self, u: int, v: int, w: float, parent: dict[int, int]) -> list[tuple[int, int, float]]:
+    def _cycle_from(
+        self, u: int, v: int, w: float, parent: dict[int, int]
+    ) -> list[tuple[int, int, float]]:
         """The cycle ``u -> v -> ... -> u`` through forward ``parent`` links."""
         path = [u]
         x = parent[u]
@@ -483,7 +494,14 @@ class STN:
     def _check(self) -> None:
         """Assert the invariants (O(V + E)); tests call this after every change."""
         n = len(self._succ)
-        assert len(self._pred) == len(self._lat) == len(self._ear) == len(self._pot) == len(self._names) == n
+        assert (
+            len(self._pred)
+            == len(self._lat)
+            == len(self._ear)
+            == len(self._pot)
+            == len(self._names)
+            == n
+        )
         assert self._lat[0] == 0 and self._ear[0] == 0
         for u in range(n):
             for v, w in self._succ[u].items():
