@@ -318,10 +318,11 @@ def _free_in(u: User, s: Scenario, wins: tuple[Window, ...], length: float) -> f
 
 def _bingo_goal(s: Scenario, game: Bingo) -> Goal | str:
     wins = s.windows_or_horizon(game.windows)
+    free = {uid: _free_in(s.user(uid), s, wins, game.duration) for uid in game.interested}
     bundles = []
-    for uid in sorted(game.interested, key=lambda x: -_free_in(s.user(x), s, wins, game.duration)):
+    for uid in sorted(game.interested, key=lambda x: -free[x]):
         b = _player_bundle(s, game, uid)
-        if b is not None and _free_in(s.user(uid), s, wins, game.duration) > 0:
+        if b is not None and free[uid] > 0:
             bundles.append((uid, b))
     if len(bundles) < game.min_participants:
         return (

@@ -20,7 +20,7 @@ from dataclasses import dataclass
 from typing import Union
 
 from .plan import OpenChoice, OpenGoal, PlanDB
-from .reservoir import Violation, first_violation
+from .reservoir import Violation, cached_steps, first_violation
 
 
 @dataclass(frozen=True)
@@ -47,18 +47,13 @@ Flaw = Union[ReservoirFlaw, ChoiceFlaw, GoalFlaw]
 def reservoir_flaws(db: PlanDB) -> list[ReservoirFlaw]:
     """The first violation on each timeline that carries a reservoir.
 
-    Levels depend only on a timeline's sequence, so each result is cached under
-    the timeline's stamp: a node re-evaluates only the timelines it changed.
+    Levels depend only on a timeline's sequence and are cached under the
+    timeline's stamp (:func:`cached_steps`): a node re-evaluates only the
+    timelines it changed.
     """
     out = []
-    cache = db.cache
     for tl in db.reservoirs:
-        hit = cache.get(tl.name)
-        if hit is not None and hit[0] == tl.stamp:
-            v = hit[1]
-        else:
-            v = first_violation(tl)
-            cache[tl.name] = (tl.stamp, v)
+        v = first_violation(tl, cached_steps(db, tl))
         if v is not None:
             out.append(ReservoirFlaw(v))
     return out

@@ -13,7 +13,7 @@ from __future__ import annotations
 from collections.abc import Hashable
 from dataclasses import dataclass
 
-from .plan import TimelineState, Token
+from .plan import PlanDB, TimelineState, Token
 from .problem import Reservoir
 
 EPS = 1e-9
@@ -85,8 +85,21 @@ def shortfall(all_steps: list[Step]) -> int | None:
     return None
 
 
-def first_violation(tl: TimelineState) -> Violation | None:
+def cached_steps(db: PlanDB, tl: TimelineState) -> list[Step]:
+    """:func:`steps`, computed once per lane content: levels depend only on the
+    sequence, so they are cached under the timeline's stamp (flaw detection,
+    refill checks and the load heuristic all read the same list)."""
+    hit = db.cache.get(tl.name)
+    if hit is None or hit[0] != tl.stamp:
+        hit = (tl.stamp, steps(tl))
+        db.cache[tl.name] = hit
+    result: list[Step] = hit[1]
+    return result
+
+
+def first_violation(tl: TimelineState, all_steps: list[Step] | None = None) -> Violation | None:
     """The earliest step whose level falls short, or ``None``. O(n)."""
-    all_steps = steps(tl)
+    if all_steps is None:
+        all_steps = steps(tl)
     i = shortfall(all_steps)
     return None if i is None else Violation(tl.name, all_steps[i], tuple(all_steps))

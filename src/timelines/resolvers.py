@@ -22,7 +22,7 @@ from dataclasses import dataclass
 from .flaws import ChoiceFlaw, Flaw, GoalFlaw, ReservoirFlaw
 from .plan import INF, OpenChoice, OpenGoal, PlanDB, Token, prev_state
 from .problem import Option
-from .reservoir import shortfall, steps
+from .reservoir import cached_steps, shortfall
 
 
 @dataclass
@@ -162,7 +162,7 @@ class Produce:
             option=opt,
         )
         db.insert(tok, 0, self.pos)
-        _check_useful(db.timelines[self.timeline], tok)
+        _check_useful(db, db.timelines[self.timeline], tok)
         # each refill's subgoals get names of their own (a template serves many refills)
         subs = tuple(
             OpenGoal(dataclasses.replace(sub, name=f"{name}/{sub.name}"), tok, True)
@@ -174,11 +174,11 @@ class Produce:
         return f"insert {self.option.value} for {self.duration} on {self.timeline} at {self.pos}"
 
 
-def _check_useful(tl, tok: Token) -> None:
+def _check_useful(db: PlanDB, tl, tok: Token) -> None:
     """Reject a producer that gains nothing or leaves a shortfall at or before
     itself (e.g. behind the very transition that runs short): stacking such
     refills would never converge. O(timeline length)."""
-    all_steps = steps(tl)
+    all_steps = cached_steps(db, tl)
     k = next(i for i, st in enumerate(all_steps) if st.token is tok)
     if all_steps[k].after <= all_steps[k].before:
         raise ValueError(f"{tok.name} would gain nothing (the level is already at its maximum)")
@@ -252,19 +252,14 @@ def _placements(
 def spent_share(db: PlanDB, tl) -> float:
     """How much of a timeline's reservoir its plan has used, 0..1 (0 without one).
 
-    The level at the end of the sequence, cached under the timeline's stamp.
+    The level at the end of the sequence (levels cached under the timeline's stamp).
     """
     res = tl.spec.reservoir
     if res is None or res.hi <= res.lo:
         return 0.0
-    key = tl.name + "#final"
-    hit = db.cache.get(key)
-    if hit is None or hit[0] != tl.stamp:
-        all_steps = steps(tl)
-        final = all_steps[-1].after if all_steps else res.initial
-        hit = (tl.stamp, (res.hi - final) / (res.hi - res.lo))
-        db.cache[key] = hit
-    return float(hit[1])
+    all_steps = cached_steps(db, tl)
+    final = all_steps[-1].after if all_steps else res.initial
+    return (res.hi - final) / (res.hi - res.lo)
 
 
 def _t(x: float) -> str:
