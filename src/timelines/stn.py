@@ -420,7 +420,7 @@ class STN:
                 path = [v]
                 while path[-1] != u:
                     path.append(parent[path[-1]])
-                cycle = [(u, v, w)] + [(a, b, self._succ[a][b]) for a, b in zip(path, path[1:])]
+                cycle = self._closing(edge, path)
                 raise Inconsistent(cycle, self._cycle_names(parent))
             saved[x] = pot[x]
             px = pot[x] = pot[x] + change
@@ -445,7 +445,11 @@ class STN:
             x = parent[x]
         path.append(v)
         path.reverse()  # v ... u
-        return [(u, v, w)] + [(a, b, self._succ[a][b]) for a, b in zip(path, path[1:])]
+        return self._closing((u, v, w), path)
+
+    def _closing(self, edge: tuple[int, int, float], path: list[int]) -> list[tuple[int, int, float]]:
+        """The new ``edge`` u -> v followed by the edges along ``path`` (v ... u)."""
+        return [edge] + [(a, b, self._succ[a][b]) for a, b in zip(path, path[1:])]
 
     def _cycle_names(self, parent: dict[int, int]) -> dict[int, str]:
         nodes = set(parent) | set(parent.values())
