@@ -342,7 +342,7 @@ class _Checker:
         errs: list[str] = []
         label = f" {opt.label}" if opt.label else ""
         where = f"goal {goal.name!r} (option on {opt.timeline!r}{label})"
-        if tok.timeline != opt.timeline:
+        if tok.timeline not in opt.timelines:
             return [f"{where}: token {tok.label()} is on another timeline"], claims
         if tok.value != opt.value:
             errs.append(f"{where}: token has value {tok.value}, option says {opt.value}")

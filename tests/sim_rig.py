@@ -134,7 +134,10 @@ class Rig:
                 params["duration"] = round((act["end"] - act["start"]) * 60)
             if act["kind"] == "bingo":
                 params["players"] = players[act["game"]]
-            self.command(robot, act["id"], act["kind"], round(act["start"] * 60), **params)
+            at = round(act["start"] * 60)
+            # at the back of its second: what ends then (a robot undocking from
+            # the station this one docks at) goes first, as the dispatcher waits for it
+            self.clock.at(at, lambda: self.command(robot, act["id"], act["kind"], at, **params))
 
         def on_status(st: Status) -> None:
             if st.status in ENDS:

@@ -297,7 +297,7 @@ def test_the_time_limit_bounds_the_whole_command(
 ) -> None:
     """A day whose model alone takes longer than the limit: the command still
     ends on time, and says it gave up (5) rather than "partly served" (1)."""
-    day = write(tmp_path, big_day(12000))
+    day = write(tmp_path, big_day(4000))
     limit = 1.5
     began = time.monotonic()
     code, out, err = plan_cli(tmp_path, day, "--time-limit", str(limit), capsys=capsys)

@@ -37,7 +37,7 @@ def test_export_pddl_writes_our_plan_as_a_pddl_plan(paper_plan: Path, tmp_path: 
         "problem.pddl",
     ]
     lines = [ln for ln in (tmp_path / "plan.pddl").read_text().splitlines() if ln[:1].isdigit()]
-    assert lines[0].startswith("0: (move ")
+    assert lines[0].startswith(("0: (move ", "0: (recharge "))  # the day's first activity
     assert any("(attend " in ln for ln in lines) and any("(bingo " in ln for ln in lines)
     assert all(ln.endswith("]") for ln in lines)
 

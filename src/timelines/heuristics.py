@@ -55,13 +55,19 @@ ResolverOrder = Callable[[list[Resolver], Hints | None], list[Resolver]]
 
 
 def window_slack(goal: Goal, horizon: tuple[int, int]) -> float:
-    """Total room the goal's options leave: sum over options of (window - duration)."""
+    """Total room the goal's options leave: sum over options of (window -
+    duration), an option counted once per timeline of its pool."""
     h0, h1 = horizon
     total = 0.0
     for opt in goal.options:
         lo, hi = opt.window if opt.window is not None else (h0, h1)
-        total += max(0.0, min(hi, h1) - max(lo, h0) - opt.duration[0])
+        total += max(0.0, min(hi, h1) - max(lo, h0) - opt.duration[0]) * len(opt.timelines)
     return total
+
+
+def ways(goal: Goal) -> int:
+    """How many options the goal has, an option counted once per timeline of its pool."""
+    return sum(len(opt.timelines) for opt in goal.options)
 
 
 def deadline(goal: Goal, horizon: tuple[int, int]) -> float:
@@ -70,8 +76,8 @@ def deadline(goal: Goal, horizon: tuple[int, int]) -> float:
 
 
 def most_constrained(goal: Goal, horizon: tuple[int, int]) -> tuple[float, ...]:
-    """Priority, then fewest options, then least window slack."""
-    return (goal.priority, len(goal.options), window_slack(goal, horizon))
+    """Priority, then fewest options (:func:`ways`), then least window slack."""
+    return (goal.priority, ways(goal), window_slack(goal, horizon))
 
 
 def least_slack(goal: Goal, horizon: tuple[int, int]) -> tuple[float, ...]:
@@ -126,7 +132,7 @@ def _hint_rank(res: Resolver, hints: Hints | None) -> int:
     if h is None:
         return 1
     oi, timeline, lane, _start = h
-    return 0 if (res.option_index, res.option.timeline, res.lane) == (oi, timeline, lane) else 1
+    return 0 if (res.option_index, res.timeline, res.lane) == (oi, timeline, lane) else 1
 
 
 def _hint_gap(res: Resolver, hints: Hints | None) -> tuple[int, float]:

@@ -306,19 +306,20 @@ def insertion_estimate(problem: Problem, sol: Solution, goals: tuple[Goal, ...])
     """Roughly what taking ``goals`` into ``sol`` would add in transition time:
     for each goal with options on timelines with transitions, the cheapest
     detour into a gap of such a timeline that overlaps the option's window
-    (times inside the gap are not checked). O(goals x options x tokens)."""
+    (times inside the gap are not checked). O(goals x options x timelines x
+    tokens)."""
     total = 0.0
     for goal in goals:
         best = math.inf
         for opt in goal.options:
-            spec = problem.timelines[opt.timeline]
-            if spec.transitions is None or opt.state is None:
-                best = 0.0
-                continue
             lo, hi = opt.window if opt.window is not None else problem.horizon
-            best = min(
-                best, _cheapest_gap(spec, sol.timelines.get(opt.timeline, ()), opt.state, lo, hi)
-            )
+            for timeline in opt.timelines:
+                spec = problem.timelines[timeline]
+                if spec.transitions is None or opt.state is None:
+                    best = 0.0
+                    continue
+                tokens = sol.timelines.get(timeline, ())
+                best = min(best, _cheapest_gap(spec, tokens, opt.state, lo, hi))
         total += 0.0 if best == math.inf else best
     return total
 

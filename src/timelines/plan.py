@@ -236,8 +236,11 @@ class _Choices(NamedTuple):
     old: tuple[OpenChoice, ...]
 
 
-class _Drops(NamedTuple):
-    old: tuple[Dropped, ...]
+class _Dropped(NamedTuple):
+    """A drop was appended to ``PlanDB.drops``."""
+
+
+_DROPPED = _Dropped()
 
 
 class _Item(NamedTuple):
@@ -249,7 +252,7 @@ class _Item(NamedTuple):
     old: Any
 
 
-_Record = _NewToken | _Inserted | _Extended | _Opened | _Closed | _Choices | _Drops | _Item
+_Record = _NewToken | _Inserted | _Extended | _Opened | _Closed | _Choices | _Dropped | _Item
 
 
 @dataclass(frozen=True, slots=True)
@@ -285,7 +288,7 @@ class PlanDB:
         self.prefer = False  # also offer placements keeping options' preferred relations
         self.agenda = Agenda(rank or _unranked)
         self.choices: tuple[OpenChoice, ...] = ()
-        self.drops: tuple[Dropped, ...] = ()
+        self.drops: list[Dropped] = []  # in the order the goals were dropped
         self.decisions: dict[str, Any] = {}
         self.taken: dict[str, tuple[str, ...]] = {}  # choice name -> candidates taken
         self.unpreferred: dict[str, int] = {}  # goal -> preferred relations it does not keep
@@ -338,8 +341,8 @@ class PlanDB:
             self.tokens.pop()
         elif isinstance(rec, _Choices):
             self.choices = rec.old
-        elif isinstance(rec, _Drops):
-            self.drops = rec.old
+        elif isinstance(rec, _Dropped):
+            self.drops.pop()
         else:
             rec.token.duration = rec.duration
             rec.timeline.stamp = rec.stamp
@@ -376,8 +379,8 @@ class PlanDB:
 
     def add_drop(self, drop: Dropped) -> None:
         """Record a dropped goal with its reasons, undoably."""
-        self._trail.append(_Drops(self.drops))
-        self.drops = self.drops + (drop,)
+        self.drops.append(drop)
+        self._trail.append(_DROPPED)
 
     def _set_item(self, store: dict[str, Any], key: str, value: Any) -> None:
         had = key in store

@@ -110,6 +110,14 @@ class Relate:
 class Option:
     """One way to achieve a goal: a token on ``timeline`` with this value.
 
+    ``timeline`` may also be a *pool*, a tuple of timeline names: the token
+    goes on any one of them and the planner picks which (as if the option
+    were listed once per timeline, in the pool's order, without building a
+    copy per timeline: a request any robot of a fleet may serve is one option
+    whatever the fleet's size).  A placement's decision, the hints and the
+    token name the timeline chosen; :attr:`timelines` is the pool (one name
+    for a plain option).
+
     ``state`` is the state-variable value the token needs (e.g. a location); a
     gap between tokens of different states is filled by a transition.
     ``window`` bounds the token: ``start >= window[0]`` and ``end <= window[1]``.
@@ -128,7 +136,7 @@ class Option:
     (:attr:`timelines.Solution.unpreferred`) break ties of the cost.
     """
 
-    timeline: str
+    timeline: str | tuple[str, ...]
     value: Value
     duration: tuple[int, float]
     state: Hashable | None = None
@@ -138,6 +146,12 @@ class Option:
     choose: Choose | None = None
     label: str = ""
     prefer: tuple[Relate, ...] = ()
+
+    @property
+    def timelines(self) -> tuple[str, ...]:
+        """The timelines the token may go on: the pool, or ``(timeline,)``."""
+        t = self.timeline
+        return (t,) if isinstance(t, str) else t
 
 
 @dataclass(frozen=True)
@@ -524,8 +538,20 @@ class Problem:
                 raise ModelError(f"choice {ch.name!r}: need 0 <= min <= max")
 
     def _check_option(self, goal: Goal, opt: Option) -> None:
-        self._need_timeline(opt.timeline, f"goal {goal.name!r}")
-        self._need_state(opt.timeline, opt.state, f"goal {goal.name!r}")
+        pool = opt.timelines
+        if not pool or len(set(pool)) != len(pool):
+            raise ModelError(
+                f"goal {goal.name!r}: a pool of timelines {opt.timeline!r} must name at least "
+                "one timeline, each once"
+            )
+        for timeline in pool:
+            if not isinstance(timeline, str):
+                raise ModelError(
+                    f"goal {goal.name!r}: timeline {timeline!r} is not a name; give a name, "
+                    "or a tuple of names (a pool)"
+                )
+            self._need_timeline(timeline, f"goal {goal.name!r}")
+            self._need_state(timeline, opt.state, f"goal {goal.name!r}")
         lo, hi = opt.duration
         if lo < 0 or lo > hi:
             raise ModelError(f"goal {goal.name!r}: duration {opt.duration!r} needs 0 <= lo <= hi")

@@ -59,6 +59,7 @@ class Place:
     open: OpenGoal
     option: Option
     option_index: int
+    timeline: str  # the option's timeline, or the one of its pool
     lane: int
     pos: int
     est: float
@@ -71,14 +72,10 @@ class Place:
     disorder: int = 0
     lft: float = INF  # the latest it can finish there (as the plan stands)
 
-    @property
-    def timeline(self) -> str:
-        return self.option.timeline
-
     def apply(self, db: PlanDB) -> None:
         goal, opt = self.open.goal, self.option
         tok = db.new_token(
-            goal.name, opt.timeline, opt.value, opt.duration, opt.state, goal=goal.name, option=opt
+            goal.name, self.timeline, opt.value, opt.duration, opt.state, goal=goal.name, option=opt
         )
         _bound(db, tok, opt)
         for rel in (*opt.relations, *opt.prefer[self.unkept :]):
@@ -91,11 +88,11 @@ class Place:
             db.set_unpreferred(goal.name, self.unkept)
         finish_goal(db, self.open, tok)
         db.set_decision(
-            goal.name, (self.option_index, opt.timeline, self.lane, db.stn.earliest(tok.start))
+            goal.name, (self.option_index, self.timeline, self.lane, db.stn.earliest(tok.start))
         )
 
     def describe(self) -> str:
-        return f"place {self.open.goal.name} on {self.option.timeline} at position {self.pos}"
+        return f"place {self.open.goal.name} on {self.timeline} at position {self.pos}"
 
 
 def finish_goal(db: PlanDB, open_goal: OpenGoal, tok: Token) -> None:
@@ -299,7 +296,7 @@ Resolver = Place | Drop | Take | Stop | Produce | Extend
 @dataclass(slots=True)
 class Source:
     """Where some of a goal's placements may come from: one lane of one
-    timeline for one option (keeping ``prefer[unkept:]``), inside the window
+    timeline (of the option's pool) for one option (keeping ``prefer[unkept:]``), inside the window
     ``[lo, hi]`` (the option's, cut to the horizon and to what its relations
     imply).  ``plain``: the variant whose failure is a reason to give
     (``unkept`` = all of ``prefer``).
@@ -338,28 +335,49 @@ Entry = Source | tuple[Reason, bool]
 
 def goal_entries(db: PlanDB, og: OpenGoal) -> Iterator[Entry]:
     """The sources of ``og``'s placements in generation order (options as
-    given; for an option with preferred relations, when the run weighs them,
-    ``db.prefer``, every variant keeping ``prefer[k:]``, then the plain one;
-    lanes in order), and in their place the reason of an option variant whose
-    window is too short. O(options x variants x lanes); no position is read."""
+    given, the timelines of a pool in its order; for an option with preferred
+    relations, when the run weighs them, ``db.prefer``, every variant keeping
+    ``prefer[k:]``, then the plain one; lanes in order), and in their place the
+    reason of an option variant whose window is too short.
+    O(options x timelines x variants x lanes); no position is read, and an
+    option's window is worked out once for its whole pool."""
     for oi, opt in enumerate(og.goal.options):
-        first = 0 if db.prefer else len(opt.prefer)
-        for unkept in range(first, len(opt.prefer) + 1):
-            yield from _option_entries(db, og, oi, opt, unkept)
+        windows = _variant_windows(db, og, opt)
+        for timeline in opt.timelines:
+            for unkept, plain, lo_w, hi_w in windows:
+                yield from _entries(db, oi, opt, timeline, unkept, plain, lo_w, hi_w)
 
 
-def _option_entries(
-    db: PlanDB, og: OpenGoal, oi: int, opt: Option, unkept: int, lane: int | None = None
+def _variant_windows(
+    db: PlanDB, og: OpenGoal, opt: Option
+) -> list[tuple[int, bool, float, float]]:
+    """``(unkept, plain, lo, hi)`` of each variant of ``opt`` the run weighs."""
+    first = 0 if db.prefer else len(opt.prefer)
+    out = []
+    for unkept in range(first, len(opt.prefer) + 1):
+        lo_w, hi_w = _window(db, og, opt, unkept)
+        out.append((unkept, unkept == len(opt.prefer), lo_w, hi_w))
+    return out
+
+
+def _entries(
+    db: PlanDB,
+    oi: int,
+    opt: Option,
+    timeline: str,
+    unkept: int,
+    plain: bool,
+    lo_w: float,
+    hi_w: float,
+    lane: int | None = None,
 ) -> Iterator[Entry]:
-    plain = unkept == len(opt.prefer)
-    lo_w, hi_w = _window(db, og, opt, unkept)
     dmin = opt.duration[0]
     if lo_w + dmin > hi_w:
-        yield WindowTooShort(opt.timeline, dmin, lo_w, hi_w), plain
+        yield WindowTooShort(timeline, dmin, lo_w, hi_w), plain
         return
-    lanes = range(db.timelines[opt.timeline].spec.capacity) if lane is None else (lane,)
+    lanes = range(db.timelines[timeline].spec.capacity) if lane is None else (lane,)
     for li in lanes:
-        yield Source(oi, opt, opt.timeline, li, unkept, lo_w, hi_w, plain)
+        yield Source(oi, opt, timeline, li, unkept, lo_w, hi_w, plain)
 
 
 def hinted_sources(db: PlanDB, og: OpenGoal, oi: int, timeline: str, lane: int) -> list[Source]:
@@ -367,13 +385,12 @@ def hinted_sources(db: PlanDB, og: OpenGoal, oi: int, timeline: str, lane: int) 
     (every variant of its preferred relations the run weighs), in generation
     order: what a hint names. O(variants)."""
     opt = og.goal.options[oi]
-    if opt.timeline != timeline or not 0 <= lane < db.timelines[timeline].spec.capacity:
+    if timeline not in opt.timelines or not 0 <= lane < db.timelines[timeline].spec.capacity:
         return []
-    first = 0 if db.prefer else len(opt.prefer)
     return [
         e
-        for unkept in range(first, len(opt.prefer) + 1)
-        for e in _option_entries(db, og, oi, opt, unkept, lane)
+        for unkept, plain, lo_w, hi_w in _variant_windows(db, og, opt)
+        for e in _entries(db, oi, opt, timeline, unkept, plain, lo_w, hi_w, lane)
         if isinstance(e, Source)
     ]
 
@@ -488,8 +505,8 @@ def expand(db: PlanDB, og: OpenGoal, src: Source) -> list[Place]:
             squeeze = 1.0 / (1.0 + max(lft - est - dmin, 0.0)) if fixed else 0.0
             disorder = misses[pos] if misses is not None else 0
             load = pos + 10 * spent
-            out.append(Place(og, opt, oi, li, pos, est, est + dmin, load, "place", detour, squeeze,
-                             unkept, disorder, lft))  # fmt: skip
+            out.append(Place(og, opt, oi, src.timeline, li, pos, est, est + dmin, load, "place",
+                             detour, squeeze, unkept, disorder, lft))  # fmt: skip
     return out
 
 

@@ -447,7 +447,7 @@ class _Run:
             return None
         oi, timeline, lane, _start = hint
         options = flaw.open.goal.options
-        if not 0 <= oi < len(options) or options[oi].timeline != timeline:
+        if not 0 <= oi < len(options) or timeline not in options[oi].timelines:
             return None
         return oi, timeline, lane
 

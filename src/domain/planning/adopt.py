@@ -192,7 +192,7 @@ def _restrict(
     kept = []
     for opt in goal.options:
         w = opt.window if opt.window is not None else (-INF, INF)
-        if opt.timeline != timeline or w[0] > lo or w[1] < lo + opt.duration[0]:
+        if timeline not in opt.timelines or w[0] > lo or w[1] < lo + opt.duration[0]:
             continue
         if act.get("location") is not None and opt.state != act["location"]:
             continue
@@ -200,7 +200,7 @@ def _restrict(
         choose = opt.choose
         if choose is not None:
             choose = _restrict_choice(choose, act, wins, by_goal, players)
-        kept.append(dataclasses.replace(opt, window=window, choose=choose))
+        kept.append(dataclasses.replace(opt, timeline=timeline, window=window, choose=choose))
     if not kept:
         raise AdoptError(f"activity {_name(act)} matches no way of serving {goal.name}")
     return dataclasses.replace(goal, options=tuple(kept), optional=False)

@@ -226,7 +226,7 @@ def _attention(name: str, uid: str, what: Value) -> Goal:
     return Goal(name, (Option(user_timeline(uid), what, (0, INF), relations=(Relate("equals"),)),))
 
 
-def _telepresence_goal(s: Scenario, req: Telepresence) -> Goal | str:
+def _telepresence_goal(s: Scenario, req: Telepresence, robots: tuple[str, ...]) -> Goal | str:
     u = s.user(req.user)
     length = req.duration
     wins = s.windows_or_horizon(req.windows)
@@ -242,20 +242,26 @@ def _telepresence_goal(s: Scenario, req: Telepresence) -> Goal | str:
             f"{u.id} is never in their room and free for {length:g} min inside {windows_text(wins)}"
         )
     value = Value.of("telepresence", session=req.id, user=u.id, location=u.room)
+    attention = (_attention(f"{req.id}:attention", u.id, value),)
     options = tuple(
         Option(
-            robot_timeline(r.id),
+            robots,
             value,
             (up(length), up(length)),
             state=u.room,
             window=window(a, b),
-            label=f"{r.id}",
-            subgoals=(_attention(f"{req.id}:attention", u.id, value),),
+            subgoals=attention,
         )
-        for r in s.robots
         for a, b in spans
     )
     return Goal(req.id, options, optional=True)
+
+
+def fleet(s: Scenario) -> tuple[str, ...]:
+    """The robots' timelines as a pool: an activity any robot may do is one
+    option (the engine picks the robot), so the model grows with the requests,
+    not with requests x robots."""
+    return tuple(robot_timeline(r.id) for r in s.robots)
 
 
 def _play_options(s: Scenario, game: Bingo, uid: str) -> tuple[Option, ...]:
@@ -274,7 +280,9 @@ def _play_options(s: Scenario, game: Bingo, uid: str) -> tuple[Option, ...]:
     )
 
 
-def _player_bundle(s: Scenario, game: Bingo, uid: str) -> tuple[Goal, ...] | None:
+def _player_bundle(
+    s: Scenario, game: Bingo, uid: str, robots: tuple[str, ...]
+) -> tuple[Goal, ...] | None:
     """What taking ``uid`` as a player brings: a play token on the resident (the
     game's interval, free of non-interruptible entries) and a reminder goal (any
     robot, wherever the resident may be disturbed, ending before the game, inside
@@ -282,25 +290,25 @@ def _player_bundle(s: Scenario, game: Bingo, uid: str) -> tuple[Goal, ...] | Non
     u = s.user(uid)
     play = _play_options(s, game, uid)
     rd = up(game.reminder_duration)
+    relations, prefer = (_reminder_relation(game),), _reminder_preference(game)
     remind = []
     for a, b, loc in available_intervals(u, s.horizon):
         if b - a < game.reminder_duration:
             continue
         value = Value.of("remind", user=uid, game=game.id, location=loc)
         attention = _attention(f"{game.id}:remind:{uid}:attention", uid, value)
-        remind += [
+        remind.append(
             Option(
-                robot_timeline(r.id),
+                robots,
                 value,
                 (rd, rd),
                 state=loc,
                 window=window(a, b),
-                relations=(_reminder_relation(game),),
+                relations=relations,
                 subgoals=(attention,),
-                prefer=_reminder_preference(game),
+                prefer=prefer,
             )
-            for r in s.robots
-        ]
+        )
     if not play or not remind:
         return None
     return (Goal(f"{game.id}:play:{uid}", play), Goal(f"{game.id}:remind:{uid}", tuple(remind)))
@@ -350,7 +358,7 @@ class _Players:
     bundles: list[tuple[str, tuple[Goal, ...]]] = field(default_factory=list)
 
 
-def _players(s: Scenario, game: Bingo, told: _Told) -> _Players:
+def _players(s: Scenario, game: Bingo, told: _Told, robots: tuple[str, ...]) -> _Players:
     """The players taken for sure and the candidates of the players' choice, in
     the order the choice tries them: preferred, reminded, then most free time."""
     wins = s.windows_or_horizon(game.windows)
@@ -365,7 +373,7 @@ def _players(s: Scenario, game: Bingo, told: _Told) -> _Players:
         if free[uid] <= 0:
             continue
         if uid not in told.reminded:
-            b = _player_bundle(s, game, uid)
+            b = _player_bundle(s, game, uid, robots)
             if b is not None:
                 out.bundles.append((uid, b))
             continue
@@ -381,11 +389,11 @@ def _players(s: Scenario, game: Bingo, told: _Told) -> _Players:
 
 
 def _bingo_goal(
-    s: Scenario, game: Bingo, told: _Told = _Told()
+    s: Scenario, game: Bingo, robots: tuple[str, ...], told: _Told = _Told()
 ) -> tuple[Goal, tuple[str, ...]] | str:
     """The game's goal and the players it takes for sure, or why it cannot be served."""
     wins = s.windows_or_horizon(game.windows)
-    players = _players(s, game, told)
+    players = _players(s, game, told, robots)
     sure, bundles = players.sure, players.bundles
     if len(sure) + len(bundles) < game.min_participants:
         return (
@@ -412,16 +420,14 @@ def _bingo_goal(
     )
     options = tuple(
         Option(
-            robot_timeline(r.id),
+            robots,
             value,
             (up(game.duration), up(game.duration)),
             state=game.location,
             window=window(w.start, w.end),
             subgoals=(room, *players.sure_goals),
             choose=choose,
-            label=r.id,
         )
-        for r in s.robots
         for w in wins
     )
     return Goal(game.id, options, optional=True), tuple(sure)
@@ -435,7 +441,8 @@ def build(
 ) -> DayModel:
     """The timeline problem for a scenario, or for the day as of ``state`` (see
     the module docstring).  ``players``: game -> players to try first (a previous
-    plan's, so a repair keeps them).  O(requests x robots x windows).  The
+    plan's, so a repair keeps them).  O(requests x windows): an activity any
+    robot may do is one option over the fleet (:func:`fleet`).  The
     cyclic garbage collector is paused meanwhile (:func:`no_gc_pause`).
     """
     with no_gc_pause():
@@ -461,11 +468,12 @@ def _build(
         _add_user(p, s, u)
     for loc in dict.fromkeys(g.location for g in s.bingo):
         _add_room(p, s, loc)
+    robots = fleet(s)
     for req in s.telepresence:
-        _add(model, req.id, _telepresence_goal(s, req))
+        _add(model, req.id, _telepresence_goal(s, req, robots))
     for game in s.bingo:
         told = _told(state, game.id, (players or {}).get(game.id, ()))
-        got = _bingo_goal(s, game, told)
+        got = _bingo_goal(s, game, robots, told)
         if not isinstance(got, str) and got[1]:
             model.fixed_players[game.id] = got[1]
         _add(model, game.id, got if isinstance(got, str) else got[0])

@@ -231,15 +231,19 @@ def translate_hints(old: Problem, solution: Solution, new: Problem) -> dict[str,
         if len(g_old.options) == 1 and len(g_new.options) == 1:
             hints[name] = dec
             continue
-        match = _same_option(g_old.options[oi], g_new.options, start)
+        match = _same_option(g_old.options[oi], timeline, g_new.options, start)
         hints[name] = None if match is None else (match, timeline, lane, start)
     return hints
 
 
-def _same_option(opt: Option, options: Sequence[Option], start: float) -> int | None:
+def _same_option(
+    opt: Option, timeline: str, options: Sequence[Option], start: float
+) -> int | None:
+    """The option of ``options`` like ``opt`` (value, state) open to
+    ``timeline`` whose window holds ``start``, else the nearest such window."""
     best: tuple[float, int] | None = None
     for i, o in enumerate(options):
-        if (o.timeline, o.value, o.state) != (opt.timeline, opt.value, opt.state):
+        if (o.value, o.state) != (opt.value, opt.state) or timeline not in o.timelines:
             continue
         lo, hi = o.window if o.window is not None else (-float("inf"), float("inf"))
         miss = max(0.0, lo - start, start + o.duration[0] - hi)

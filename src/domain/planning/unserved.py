@@ -161,10 +161,11 @@ def _had_room(model: DayModel, drop: Dropped) -> list[str]:
     robots: dict[str, None] = {}
     for opt in options:
         lo, hi = opt.window if opt.window is not None else (h0, h1)
-        if (opt.timeline, max(lo, h0), min(hi, h1)) not in full:
-            kind, ident = parse_timeline(opt.timeline)
-            if kind == "robot":
-                robots[ident] = None
+        for timeline in opt.timelines:
+            if (timeline, max(lo, h0), min(hi, h1)) not in full:
+                kind, ident = parse_timeline(timeline)
+                if kind == "robot":
+                    robots[ident] = None
     return list(robots)
 
 

@@ -1,0 +1,136 @@
+"""Options over a pool of timelines (``Option.timeline`` a tuple of names).
+
+A pool option must behave like the option listed once per timeline of the
+pool, in the pool's order: the same status and an equally good plan on random
+small problems (every plan checked by :func:`plan_checker.check_solution`);
+the token and the decision name the timeline chosen; a hint may name any
+timeline of the pool; a bad pool is a :class:`timelines.ModelError`.
+"""
+
+from __future__ import annotations
+
+import math
+from typing import Any
+
+import pytest
+from hypothesis import HealthCheck, given, settings
+from hypothesis import strategies as st
+from plan_checker import check_solution
+
+from timelines import Goal, ModelError, Option, Problem, Status, Transitions, Value, solve
+
+HORIZON = (0, 60)
+SETTINGS = settings(max_examples=60, deadline=None,
+                    suppress_health_check=[HealthCheck.too_slow, HealthCheck.data_too_large])
+POS = {"a": 0, "b": 2, "c": 5}
+
+
+def fleet(n: int, resource: bool = False) -> Problem:
+    """``n`` robots ``r0..`` (state variables over a, b, c with metric travel)."""
+    p = Problem(HORIZON)
+    for i in range(n):
+        name = f"r{i}"
+        p.state_variable(name, initial_state="a",
+                         transitions=Transitions(lambda x, y: abs(POS[x] - POS[y])))
+        p.fact(f"{name}-anchor", name, Value.of("parked"), 0, 1, state="a")
+    if resource:
+        p.resource("desk", 1)
+    return p
+
+
+@st.composite
+def pooled(draw: Any) -> tuple[int, bool, list[Goal]]:
+    """A fleet size, whether there is a desk, and goals whose options are
+    pools of robots (sometimes one robot, sometimes the desk)."""
+    n = draw(st.integers(2, 3))
+    desk = draw(st.booleans())
+    goals = []
+    for gi in range(draw(st.integers(1, 7))):
+        opts = []
+        for _ in range(draw(st.integers(1, 2))):
+            lo = draw(st.integers(2, 8))
+            wlo = draw(st.integers(0, 40))
+            window = (wlo, min(HORIZON[1], wlo + draw(st.integers(lo, 25))))
+            if desk and draw(st.integers(0, 4)) == 0:
+                opts.append(Option("desk", Value.of("job", g=gi), (lo, lo), window=window))
+                continue
+            pool = tuple(draw(st.permutations([f"r{i}" for i in range(n)])))
+            pool = pool[: draw(st.integers(1, n))]
+            opts.append(Option(pool if len(pool) > 1 else pool[0], Value.of("job", g=gi),
+                               (lo, lo + draw(st.sampled_from([0, 2]))),
+                               state=draw(st.sampled_from(sorted(POS))), window=window))
+        goals.append(Goal(f"g{gi}", tuple(opts), optional=draw(st.booleans())))
+    return n, desk, goals
+
+
+def unpooled(goal: Goal) -> Goal:
+    """``goal`` with each pool option listed once per timeline, in the pool's order."""
+    opts = tuple(Option(t, o.value, o.duration, state=o.state, window=o.window)
+                 for o in goal.options for t in o.timelines)
+    return Goal(goal.name, opts, optional=goal.optional)
+
+
+def build(n: int, desk: bool, goals: list[Goal]) -> Problem:
+    p = fleet(n, desk)
+    for g in goals:
+        p.goal(g)
+    return p
+
+
+def travel(res: Any) -> float:
+    return sum(t.end - t.start for t in res.solution.tokens() if t.transition)
+
+
+@SETTINGS
+@given(pooled())
+def test_a_pool_is_like_its_option_once_per_timeline(case: tuple[int, bool, list[Goal]]) -> None:
+    n, desk, goals = case
+    a, b = build(n, desk, goals), build(n, desk, [unpooled(g) for g in goals])
+    ra = solve(a, node_limit=3000, time_limit=5.0, check=True)
+    rb = solve(b, node_limit=3000, time_limit=5.0, check=True)
+    assert ra.status is rb.status
+    if ra.status is not Status.SOLVED:
+        return
+    assert not check_solution(a, ra.solution)
+    assert not check_solution(b, rb.solution)
+    assert len(ra.solution.drops) == len(rb.solution.drops)
+    assert math.isclose(travel(ra), travel(rb), abs_tol=1e-6)
+    for g in goals:
+        dec = ra.solution.decisions.get(g.name)
+        if isinstance(dec, tuple) and len(dec) == 4:
+            (tok,) = [t for t in ra.solution.tokens() if t.name == g.name]
+            assert dec[1] == tok.timeline in g.options[dec[0]].timelines
+
+
+def test_the_planner_picks_a_free_timeline_of_the_pool() -> None:
+    p = fleet(2)
+    p.goal(Goal("busy", (Option("r0", Value.of("job", g=0), (20, 20), state="a",
+                                window=(0, 25)),)))
+    p.goal(Goal("any", (Option(("r0", "r1"), Value.of("job", g=1), (10, 10), state="a",
+                               window=(2, 14)),)))
+    res = solve(p, check=True)
+    assert res.status is Status.SOLVED and not check_solution(p, res.solution)
+    (tok,) = [t for t in res.solution.tokens() if t.name == "any"]
+    assert tok.timeline == "r1"
+    assert res.solution.decisions["any"][:3] == (0, "r1", 0)
+
+
+def test_a_hint_may_name_any_timeline_of_the_pool() -> None:
+    p = fleet(3)
+    p.goal(Goal("any", (Option(("r0", "r1", "r2"), Value.of("job", g=0), (5, 5), state="b"),)))
+    first = solve(p)
+    (tok,) = [t for t in first.solution.tokens() if t.name == "any"]
+    assert tok.timeline == "r0"  # the pool's order breaks the tie
+    res = solve(p, hints={"any": (0, "r2", 0, 10.0)})
+    assert res.status is Status.SOLVED and not check_solution(p, res.solution)
+    (tok,) = [t for t in res.solution.tokens() if t.name == "any"]
+    assert tok.timeline == "r2"
+    stale = solve(p, hints={"any": (0, "r9", 0, 10.0)})  # names no timeline of the pool
+    assert stale.status is Status.SOLVED
+
+
+@pytest.mark.parametrize("pool", [(), ("r0", "r0"), ("r0", "nowhere"), ("r0", 3)])
+def test_a_bad_pool_is_a_model_error(pool: tuple[Any, ...]) -> None:
+    p = fleet(1)
+    with pytest.raises(ModelError):
+        p.goal(Goal("g", (Option(pool, Value.of("job"), (1, 1), state="a"),)))
