@@ -139,11 +139,14 @@ def test_a_hung_peer_is_killed(micro: tuple[Scenario, dict[str, Any]]) -> None:
     assert info.wall_s < 60
 
 
+@pytest.mark.parametrize("engine", ["kairos", "tamer:easy", "lpg:easy"])
 def test_a_real_peer_plans_a_small_day_and_its_plan_is_valid(
-    micro: tuple[Scenario, dict[str, Any]],
+    micro: tuple[Scenario, dict[str, Any]], engine: str
 ) -> None:
+    """The micro day has no game: the export leaves the game actions and declarations
+    out (Tamer failed on them), and LPG needs setuptools' pkg_resources (in the extra)."""
     scenario, raw = micro
-    plan, info = plan_with_peer(scenario, "kairos", 20, raw=raw)
+    plan, info = plan_with_peer(scenario, engine, 20, raw=raw)
     assert info.solved and plan is not None, info
     assert info.val is True
     assert validate(raw, plan) == []

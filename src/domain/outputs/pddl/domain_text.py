@@ -14,6 +14,7 @@ epsilon apart.
 
 from __future__ import annotations
 
+import re
 from dataclasses import dataclass, field
 
 from .day import Day
@@ -397,20 +398,43 @@ def constant_names(day: Day) -> set[str]:
 
 
 def _actions(day: Day) -> list[str]:
+    """The actions the day needs: those of sessions only when it has sessions and
+    those of games only when it has games (a planner may trip over an action whose
+    parameters no object fits, and there is nothing it could do)."""
     actions = [
         _move(day, "move", "plain-location", "(at end (not (docked ?r)))"),
         _move(day, "move-to-charger", "charger-at", "(at end (docked ?r))"),
-        _telepresence(day),
-        _remind(day),
     ]
+    if day.scenario.telepresence:
+        actions.append(_telepresence(day))
+    games = bool(day.scenario.bingo)
+    if games:
+        actions.append(_remind(day))
     if day.integer:
         actions += [_play(day, g.id) for g in day.scenario.bingo if day.players.get(g.id)]
         actions.append(_recharge(day))
     else:
-        actions += [_attend(day), _bingo(day), _recharge(day), _wait_docked()]
+        actions += [_attend(day), _bingo(day)] if games else []
+        actions += [_recharge(day), _wait_docked()]
     if day.leads:
         actions += _lead_actions()
     return actions
+
+
+def _unused_left_out(day: Day, block: str) -> str:
+    """``block`` (declarations, one concern a line) without the lines over games when
+    the day has none, and over sessions when it has none: like the actions that
+    would use them, they could never be grounded, and some planners fail on such
+    a declaration instead of ignoring it."""
+    unused = [
+        kind
+        for kind, there in (("game", day.scenario.bingo), ("session", day.scenario.telepresence))
+        if not there
+    ]
+    if not unused:
+        return block
+    pattern = re.compile(rf"\?\w+ - (?:{'|'.join(unused)})\b")
+    return "".join(line for line in block.splitlines(keepends=True) if not pattern.search(line))
 
 
 def pddl_domain_text(day: Day) -> str:
@@ -420,6 +444,7 @@ def pddl_domain_text(day: Day) -> str:
     functions = _EASY_FUNCTIONS if day.integer else _FAITHFUL_FUNCTIONS
     functions += (_LEAD_FUNCTIONS if day.leads else "") + ("" if day.integer else _LOAD_FUNCTIONS)
     functions += _DAY_FUNCTION
+    predicates, functions = _unused_left_out(day, predicates), _unused_left_out(day, functions)
     head = (
         f"(define (domain {DOMAIN_NAME})\n"
         f"  (:requirements {_requirements(day)})\n"
