@@ -201,3 +201,17 @@ def test_peers_never_import_execution_server_cli_or_validate() -> None:
     forbidden = ("domain.execution", "domain.server", "domain.cli", "domain.validate")
     assert "domain.outputs.pddl" in _domain_modules()["domain.peers.runner"]
     assert not _offences("domain.peers", forbidden)
+
+
+def test_only_cli_uses_the_benchmark_runner() -> None:
+    """The runner sits beside the CLI: it may use every wing, and only the CLI uses it."""
+    assert "domain.bench" in _domain_modules()["domain.cli.bench"]
+    offences = [
+        f"{module} imports {target}"
+        for module, targets in _domain_modules().items()
+        if not any(_within(module, w) for w in ("domain.bench", "domain.cli"))
+        for target in sorted(targets)
+        if _within(target, "domain.bench")
+    ]
+    assert not offences
+    assert not _offences("domain.bench", ("domain.cli",))

@@ -27,7 +27,7 @@ import time
 import traceback
 from collections.abc import Sequence
 
-from . import db, export_pddl, generate, plan, serve, simulate, validate
+from . import bench, db, export_pddl, generate, plan, serve, simulate, validate
 from .common import (
     EXIT_CODES_HELP,
     EXIT_GAVE_UP,
@@ -41,7 +41,7 @@ from .common import (
 )
 
 #: The commands, in the order ``timelines --help`` lists them.
-COMMANDS = (plan, simulate, validate, generate, export_pddl, db, serve)
+COMMANDS = (plan, simulate, validate, generate, export_pddl, db, serve, bench)
 
 
 def build_parser() -> argparse.ArgumentParser:
