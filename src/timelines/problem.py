@@ -291,6 +291,8 @@ class Problem:
         self._fact_names: set[str] = set()
         self._goal_names: set[str] = set()
         self._checked: dict[int, object] = {}  # id -> goal/choice already checked (kept alive)
+        # (timeline name or id of a pool, state) -> the timeline or pool, checked
+        self._pools: dict[tuple[str | int, Hashable | None], str | tuple[str, ...]] = {}
         # id(goal) -> (goal, its relation targets and everything it may post: (who, target))
         self._targets: dict[int, tuple[Goal, tuple[tuple[str, str], ...]]] = {}
 
@@ -538,6 +540,20 @@ class Problem:
                 raise ModelError(f"choice {ch.name!r}: need 0 <= min <= max")
 
     def _check_option(self, goal: Goal, opt: Option) -> None:
+        """An option's timelines, state and duration.  A pool (one tuple object,
+        with one state) is checked once, however many options share it: a fleet's
+        pool is on every request, so checking it again would cost requests x
+        robots.  O(pool) the first time, O(1) after."""
+        tl = opt.timeline
+        key = (tl if isinstance(tl, str) else id(tl), opt.state)
+        if self._pools.get(key) is not tl:
+            self._check_pool(goal, opt)
+            self._pools[key] = tl  # keeps the pool alive: its id stays its own
+        lo, hi = opt.duration
+        if lo < 0 or lo > hi:
+            raise ModelError(f"goal {goal.name!r}: duration {opt.duration!r} needs 0 <= lo <= hi")
+
+    def _check_pool(self, goal: Goal, opt: Option) -> None:
         pool = opt.timelines
         if not pool or len(set(pool)) != len(pool):
             raise ModelError(
@@ -552,9 +568,6 @@ class Problem:
                 )
             self._need_timeline(timeline, f"goal {goal.name!r}")
             self._need_state(timeline, opt.state, f"goal {goal.name!r}")
-        lo, hi = opt.duration
-        if lo < 0 or lo > hi:
-            raise ModelError(f"goal {goal.name!r}: duration {opt.duration!r} needs 0 <= lo <= hi")
 
 
 def _some(items: Sequence[Goal] | Sequence[Fact], n: int = 5) -> str:
