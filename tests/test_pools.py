@@ -134,3 +134,18 @@ def test_a_bad_pool_is_a_model_error(pool: tuple[Any, ...]) -> None:
     p = fleet(1)
     with pytest.raises(ModelError):
         p.goal(Goal("g", (Option(pool, Value.of("job"), (1, 1), state="a"),)))
+
+
+@pytest.mark.parametrize("seed", [None, 0, 7])
+def test_a_stale_hint_on_a_pool_leaves_the_other_timelines_open(seed: int | None) -> None:
+    """The hint names a timeline of the pool that is full: the pool's other
+    timelines are still tried, with ties broken at random too (``seed``)."""
+    p = fleet(2)
+    p.goal(Goal("busy", (Option("r1", Value.of("job", g=0), (30, 30), state="a",
+                                window=(0, 31)),)))
+    p.goal(Goal("any", (Option(("r0", "r1"), Value.of("job", g=1), (10, 10), state="a",
+                               window=(2, 14)),)))
+    res = solve(p, hints={"any": (0, "r1", 0, 2.0)}, seed=seed, check=True)
+    assert res.status is Status.SOLVED and not check_solution(p, res.solution)
+    (tok,) = [t for t in res.solution.tokens() if t.name == "any"]
+    assert tok.timeline == "r0"

@@ -207,6 +207,11 @@ class _Limit(Exception):
     pass
 
 
+class _Redropped(Exception):
+    """An improvement round cannot gain any more (its goal dropped again, or as
+    many goals dropped as in the plan to beat): the round ends."""
+
+
 _NOT_TRIED = NotTried()  # dropped untried, the limit not known
 
 
@@ -327,6 +332,7 @@ class _Run:
         not_tried: NotTried = _NOT_TRIED,
         knobs: Knobs = _DEFAULT_KNOBS,
         db: PlanDB | None = None,
+        beat: int | None = None,
     ):
         cfg = solver.settings
         self.settings = cfg
@@ -347,6 +353,8 @@ class _Run:
         self.not_tried = not_tried  # the reason of a goal dropped untried
         self.cause = ""  # the first limit this run reached ("time", "nodes", "memory")
         rank = _ranking(FLAW_ORDERS[cfg.flaw_order], solver.problem.horizon, promote, knobs.demote)
+        self.promote = promote  # an improvement round's goals: dropping one ends the run
+        self.beat = math.inf if beat is None else beat  # as many drops also end it
         self.fresh = db is None  # a database of its own, the facts still to place
         if db is None:
             db = PlanDB(solver.problem, pins=cfg.pins, rank=rank)
@@ -430,7 +438,10 @@ class _Run:
         db, og = self.db, flaw.open
 
         def first(r: Resolver) -> bool:
-            return isinstance(r, Place) and r.option_index == oi and r.lane == lane
+            return (
+                isinstance(r, Place)
+                and (r.option_index, r.timeline, r.lane) == (oi, timeline, lane)
+            )
 
         yield from self._ordered(
             [p for src in hinted_sources(db, og, oi, timeline, lane) for p in expand(db, og, src)]
@@ -498,6 +509,10 @@ class _Run:
                 stats.failed_resolvers += 1
                 self.failure = (res, err)
                 continue
+            if is_drop and (
+                res.open.goal.name in self.promote or len(db.drops) >= self.beat
+            ):
+                raise _Redropped()  # the round cannot gain any more: the rest would be wasted
             frame.mark, frame.changed = mark, res.timeline
             return True
 
@@ -557,6 +572,9 @@ class _Run:
             db.open(OpenGoal(g, None, not g.optional))
         try:
             ok = self.search()
+        except _Redropped:
+            why = "the goal this improvement round is for was dropped again"
+            return Result(Status.LIMIT, None, stats, why)
         except _Limit:
             elapsed = time.perf_counter() - t0
             why = f"stopped after {stats.nodes} nodes / {elapsed:.2f}s ({self.cause} limit)"
@@ -690,8 +708,9 @@ class Solver:
         hints: Mapping[str, Any] | None = None,
         promote: frozenset[str] = frozenset(),
         stages: tuple[_Stage, ...] = (),
+        beat: int | None = None,
     ) -> tuple[Result, _Run]:
-        run = _Run(self, bounds, deadline, hints, promote, stages=stages)
+        run = _Run(self, bounds, deadline, hints, promote, stages=stages, beat=beat)
         result = run.result(t0)
         if result.status is Status.LIMIT and run.cause and not self.stats.stopped:
             self.stats.stopped = run.cause
@@ -767,7 +786,11 @@ class Solver:
         For each dropped goal in turn, solve again with that goal placed before
         the other optional goals (the best plan's decisions as hints for the
         rest); keep the new plan if it serves more goals.  Each round is one
-        re-solve; stops when a pass gains nothing or time runs out.
+        re-solve, cut short as soon as it cannot serve more: its goal dropped
+        again (it is decided first, so a round that cannot place it costs a few
+        nodes, not a day's worth) or as many goals dropped as in the best plan
+        (a drop undone by a later backtrack is not waited for: the round would
+        rarely gain); stops when a pass gains nothing or time runs out.
         """
         assert best.solution is not None
         tried: set[str] = set()
@@ -779,7 +802,14 @@ class Solver:
             goal = todo[0]
             tried.add(goal)
             hints = {**best.solution.hints(), **base_hints}
-            cand, _ = self._run(t0, self._default_bounds(), end, hints, frozenset([goal]))
+            cand, _ = self._run(
+                t0,
+                self._default_bounds(),
+                end,
+                hints,
+                frozenset([goal]),
+                beat=len(best.solution.dropped),
+            )
             if (
                 cand.solved
                 and cand.solution is not None
