@@ -38,6 +38,7 @@ from .resolvers import (
     expand,
     goal_entries,
     hinted_sources,
+    rough_floor,
     source_floor,
     taken_key,
 )
@@ -323,18 +324,28 @@ def _merge(
     """Placements of ``sources`` (in generation order) by ``key``, ties in
     generation order: a source is expanded once the best placement waiting
     does not sort before its floor.  Records in ``fitted`` which sources gave
-    a placement."""
-    floors = sorted(
-        ((floor(source_floor(db, s), _source_hint_rank(s, hint)), i) for i, s in enumerate(sources)),
-        key=lambda f: f,
-    )
+    a placement.
+
+    A source's floor is read off its lane (:func:`source_floor`, O(log lane
+    length)) only once its rough floor (:func:`rough_floor`, O(1), never
+    above it) reaches the top of the heap: a goal open to a whole fleet reads
+    the lanes of the few timelines that may beat the placements found, not of
+    every one.  The order is that of the floors themselves (a source's rough
+    entry sorts at or before its exact one)."""
+    floors = [
+        (floor(rough_floor(db, s), _source_hint_rank(s, hint)), i, False)
+        for i, s in enumerate(sources)
+    ]
+    heapq.heapify(floors)
     waiting: list[tuple[tuple[Any, ...], int, int, Place]] = []
-    nxt = 0
     while True:
-        while nxt < len(floors) and (not waiting or floors[nxt] < waiting[0][:2]):
-            i = floors[nxt][1]
-            nxt += 1
+        while floors and (not waiting or floors[0][:2] < waiting[0][:2]):
+            _f, i, exact = heapq.heappop(floors)
             src = sources[i]
+            if not exact:
+                f = floor(source_floor(db, src), _source_hint_rank(src, hint))
+                heapq.heappush(floors, (f, i, True))
+                continue
             places = expand(db, og, src)
             fitted[src.key] = bool(places)
             for k, p in enumerate(places):

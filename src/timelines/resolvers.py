@@ -22,6 +22,7 @@ import math
 from bisect import bisect_left
 from collections.abc import Callable, Hashable, Iterator, Mapping
 from dataclasses import dataclass
+from typing import Any
 
 from .errors import DoesNotFit
 from .flaws import ChoiceFlaw, Flaw, GoalFlaw, ReservoirFlaw
@@ -450,6 +451,14 @@ def _first_position(db: PlanDB, seq: list[Token], lo: float) -> int:
     return bisect_left(seq, lo, key=lambda t: latest(t.start)) if seq else 0
 
 
+def rough_floor(db: PlanDB, src: Source) -> Source:
+    """Fill in ``src``'s ``est`` and ``load`` with bounds read without its lane
+    (the window's start; the spent share alone), at or below what
+    :func:`source_floor` reads: a floor of the floor. O(1)."""
+    src.est, src.load = src.lo, 10 * spent_share(db, db.timelines[src.timeline])
+    return src
+
+
 def source_floor(db: PlanDB, src: Source) -> Source:
     """Fill in ``src``'s ``first``, ``est`` and ``load`` (see :class:`Source`):
     every placement :func:`expand` can give has ``pos >= first``, an earliest
@@ -631,7 +640,8 @@ def reservoir_resolvers(db: PlanDB, flaw: ReservoirFlaw) -> Iterator[Resolver]:
     cover the deficit plus the detour.  Never right next to a refill of the same
     producer (that one is extended instead).  Refills whose drive there runs
     short come last: they need another refill (or an extension) before them.
-    O(gaps x producers x lane length).
+    O(gaps x producers x lane length), the work of a gap done once per kind of
+    producer alike there (same state, duration bounds and rate).
     """
     v = flaw.violation
     tl = db.timelines[v.timeline]
@@ -646,17 +656,18 @@ def reservoir_resolvers(db: PlanDB, flaw: ReservoirFlaw) -> Iterator[Resolver]:
             _level_before(v, pos), prev_state(seq, pos, tl), seq[pos].state if pos < n else None
         )
         headroom = _headroom(res, v, pos)
+        alike: dict[tuple[Any, ...], tuple[bool, float, tuple[int, ...]]] = {}
         for opt in res.producers:
             if _next_to_refill(seq, pos, opt):
                 continue
-            arrive = gap.level + _move(res, gap.state, opt.state)
-            short = arrive < res.lo + res.reserve(opt.state) - EPS and arrive < gap.level
-            detour = (
-                _direct(db, tl, gap.state, opt.state)
-                + _direct(db, tl, opt.state, gap.nxt)
-                - _direct(db, tl, gap.state, gap.nxt)
-            )
-            for dur in _refill_lengths(res, opt, v, gap, headroom):
+            # producers alike here (state, duration bounds, rate: e.g. the
+            # stations of one charging room) share the work of the gap
+            like = (opt.state, opt.duration, res.rate(opt.value))
+            got = alike.get(like)
+            if got is None:
+                got = alike[like] = _refill_here(db, tl, res, opt, v, gap, headroom)
+            short, detour, lengths = got
+            for dur in lengths:
                 if short:
                     later.append(
                         Produce(
@@ -666,6 +677,27 @@ def reservoir_resolvers(db: PlanDB, flaw: ReservoirFlaw) -> Iterator[Resolver]:
                 else:
                     yield Produce(v.timeline, opt, pos, dur, score=-pos, detour=detour, violation=v)
     yield from later
+
+
+def _refill_here(
+    db: PlanDB,
+    tl: TimelineState,
+    res: Reservoir,
+    opt: Option,
+    v: Violation,
+    gap: _Gap,
+    headroom: float,
+) -> tuple[bool, float, tuple[int, ...]]:
+    """A refill by ``opt`` in ``gap``: whether the drive there runs short, its
+    detour, and its lengths (:func:`_refill_lengths`)."""
+    arrive = gap.level + _move(res, gap.state, opt.state)
+    short = arrive < res.lo + res.reserve(opt.state) - EPS and arrive < gap.level
+    detour = (
+        _direct(db, tl, gap.state, opt.state)
+        + _direct(db, tl, opt.state, gap.nxt)
+        - _direct(db, tl, gap.state, gap.nxt)
+    )
+    return short, detour, tuple(_refill_lengths(res, opt, v, gap, headroom))
 
 
 def _extensions(v: Violation, res: Reservoir, seq: list[Token], n: int) -> Iterator[Extend]:
