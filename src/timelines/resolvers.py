@@ -451,6 +451,37 @@ def _first_position(db: PlanDB, seq: list[Token], lo: float) -> int:
     return bisect_left(seq, lo, key=lambda t: latest(t.start)) if seq else 0
 
 
+#: How many positions :func:`source_floor` bounds one by one (with the transition in).
+FLOOR_POSITIONS = 2
+
+
+def _floor_at(
+    db: PlanDB, tl: TimelineState, seq: list[Token], first: int, src: Source
+) -> tuple[float, int]:
+    """Floors on the earliest start and on the position of any placement of
+    ``src`` at a position ``>= first`` of ``seq`` (see :func:`source_floor`).
+    A position is passed over when even without the transition out the token
+    cannot fit before the next one (as :func:`expand` would find). O(1)."""
+    earliest, latest = db.stn.earliest, db.stn.latest
+    moves, state, dmin = tl.spec.transitions is not None, src.option.state, src.option.duration[0]
+    best, alive, n = INF, -1, len(seq)
+    for pos in range(first, min(first + FLOOR_POSITIONS, n + 1)):
+        est = earliest(seq[pos - 1].end) if pos > 0 else db.h0
+        if moves:
+            try:
+                est += db.setup(tl, prev_state(seq, pos, tl), state)
+            except DoesNotFit:
+                continue  # no placement at pos
+        lft = min(latest(seq[pos].start), src.hi) if pos < n else src.hi
+        if max(est, src.lo) + dmin > lft:
+            continue
+        best, alive = min(best, est), pos if alive < 0 else alive
+    last = first + FLOOR_POSITIONS  # positions from here on: after seq[last - 1]
+    if last <= n:
+        best, alive = min(best, earliest(seq[last - 1].end)), last if alive < 0 else alive
+    return best, (alive if alive >= 0 else first)
+
+
 def rough_floor(db: PlanDB, src: Source) -> Source:
     """Fill in ``src``'s ``est`` and ``load`` with bounds read without its lane
     (the window's start; the spent share alone), at or below what
@@ -462,15 +493,22 @@ def rough_floor(db: PlanDB, src: Source) -> Source:
 def source_floor(db: PlanDB, src: Source) -> Source:
     """Fill in ``src``'s ``first``, ``est`` and ``load`` (see :class:`Source`):
     every placement :func:`expand` can give has ``pos >= first``, an earliest
-    start ``>= est`` (the window's start, and the earliest end of the token
-    before ``first``: earliest ends never fall along a lane) and a load
-    ``>= load``. O(log lane length)."""
+    start ``>= est`` and a load ``>= load``. O(log lane length).
+
+    ``est``: the window's start, and the least of what each of the first
+    :data:`FLOOR_POSITIONS` positions from ``first`` allows (the earliest end
+    of the token before it, plus the transition from its state) and what any
+    later position does (at least the earliest end of the token before it:
+    earliest ends never fall along a lane); ``load``: from the first of those
+    positions where the token may fit.  The transitions matter: a
+    robot's first slot of the day is right after its start, so without them
+    every idle robot of a pool would look as good as the nearest one."""
     tl = db.timelines[src.timeline]
     seq = tl.lanes[src.lane].tokens
     first = _first_position(db, seq, src.lo)
-    est = db.stn.earliest(seq[first - 1].end) if first > 0 else db.h0
+    est, pos = _floor_at(db, tl, seq, first, src)
     src.first, src.est = first, max(est, src.lo)
-    src.load = first + 10 * spent_share(db, tl)
+    src.load = pos + 10 * spent_share(db, tl)
     return src
 
 
