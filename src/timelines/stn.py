@@ -37,6 +37,9 @@ the labels lowered before the first timepoint runs out of slack, plus a walk
 along tight edges for the reported cycle; a rollback costs O(changes undone);
 :meth:`STN.distance` is one Dijkstra, O(E + V log V) worst case;
 :meth:`STN.apsp` is Floyd-Warshall in numpy, O(V^3) (meant for small networks).
+
+numpy is imported only by :meth:`STN.apsp`: planning never needs it, and
+importing it roughly doubled the start-up of the ``timelines`` command.
 """
 
 from __future__ import annotations
@@ -45,12 +48,15 @@ import bisect
 import heapq
 import itertools
 import math
+import sys
 from collections.abc import Sequence
 from dataclasses import dataclass
-
-import numpy as np
+from typing import TYPE_CHECKING
 
 from .errors import TimelinesError
+
+if TYPE_CHECKING:
+    import numpy as np
 
 INF = math.inf
 
@@ -94,14 +100,23 @@ def _serial(mark: Mark) -> int:
     return mark.serial
 
 
+def _is_numpy(value: object, kind: str) -> bool:
+    """Whether ``value`` is a numpy scalar of ``kind`` (``"floating"``, ``"integer"``).
+
+    numpy is not imported for this: no numpy value exists before numpy is.
+    """
+    np = sys.modules.get("numpy")
+    return np is not None and isinstance(value, getattr(np, kind))
+
+
 def _check_bound(value: object, arg: str, allowed_inf: float) -> float:
     """Validate one bound: an int, or the one infinity allowed for it."""
     if isinstance(value, bool):
         raise TypeError(f"{arg} must be an int, not bool ({value!r})")
     if isinstance(value, int):
         return value
-    if isinstance(value, (float, np.floating)):
-        f = float(value)
+    if isinstance(value, float) or _is_numpy(value, "floating"):
+        f = float(value)  # type: ignore[arg-type]
         if math.isnan(f):
             raise ValueError(
                 f"{arg} is NaN; give an int or {'-' if allowed_inf < 0 else ''}math.inf"
@@ -113,8 +128,8 @@ def _check_bound(value: object, arg: str, allowed_inf: float) -> float:
         if f.is_integer():
             return int(f)
         raise TypeError(f"{arg} = {f} is not integral; the STN uses integer time units (round it)")
-    if isinstance(value, np.integer):
-        return int(value)
+    if _is_numpy(value, "integer"):
+        return int(value)  # type: ignore[call-overload]
     raise TypeError(f"{arg} must be an int, got {type(value).__name__}")
 
 
@@ -288,6 +303,8 @@ class STN:
         ``D[u, v] = distance(u, v)``.  Floyd-Warshall in numpy: O(n^3) time,
         O(n^2) memory; meant for dispatching small networks.
         """
+        import numpy as np  # here only: see the module's docstring
+
         n = self.num_timepoints
         d = np.full((n, n), np.inf)
         np.fill_diagonal(d, 0.0)
@@ -360,9 +377,9 @@ class STN:
 
     # -------------------------------------------------------------- internals
     def _check_tp(self, tp: object, arg: str) -> None:
-        if isinstance(tp, bool) or not isinstance(tp, (int, np.integer)):
+        if isinstance(tp, bool) or not (isinstance(tp, int) or _is_numpy(tp, "integer")):
             raise TypeError(f"{arg} must be a timepoint id (int), got {tp!r}")
-        if not 0 <= tp < len(self._succ):
+        if not 0 <= tp < len(self._succ):  # type: ignore[operator]
             raise ValueError(
                 f"{arg} = {tp} is not a timepoint of this STN (it has {len(self._succ)})"
             )
