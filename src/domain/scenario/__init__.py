@@ -5,13 +5,15 @@ goes in two steps:
 
 0. ``jsonfile`` reads the file: UTF-8 JSON of at most 20 MB, nested at most
    64 deep, numbers that fit a float, no NaN, no key twice, no lone surrogate.
-1. pydantic v2 models (``raw``) check the *shape* of the raw JSON: required
+1. models (``raw``, declared and checked like pydantic v2 strict models, without
+   importing pydantic: start-up) check the *shape* of the raw JSON: required
    fields, types, and no unknown key (the error suggests the closest known
    one); every object may carry free-form ``notes``, which are ignored.
 2. A converter (``convert``) turns the raw models into the public dataclasses
    and checks the *meaning*: times, ordering, references between objects,
    ranges (``limits``: times inside 00:00-24:00, durations up to the horizon,
-   physical quantities in sensible ranges), and that the floor is connected.
+   physical quantities in sensible ranges), and that the floor is connected
+   (``corridors``: shortest paths and connected parts without networkx).
 
 ``times`` reads and writes times, ``serialise`` turns a scenario back into
 JSON, ``errors`` holds :class:`ScenarioError`.  Import from this package:

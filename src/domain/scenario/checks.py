@@ -10,11 +10,10 @@ from __future__ import annotations
 import math
 from collections.abc import Sequence
 
-import networkx as nx
-
+from .corridors import adjacency, components, shortest_from
 from .errors import fail
 from .raw import RawScenario
-from .types import Robot, Station, corridor_graph
+from .types import Robot, Station
 
 Corridors = tuple[tuple[str, str, float], ...]
 
@@ -51,11 +50,9 @@ def check_connected(locations: tuple[str, ...], distances: Corridors) -> None:
     rest would leave a robot there unable to serve anything elsewhere, and the
     travel time between the parts infinite.)  O(V + E).
     """
-    graph = corridor_graph(locations, distances)
+    graph = adjacency(locations, distances)
     order = {loc: i for i, loc in enumerate(locations)}
-    parts = sorted(
-        nx.connected_components(graph), key=lambda part: min(map(order.__getitem__, part))
-    )
+    parts = sorted(components(graph), key=lambda part: min(map(order.__getitem__, part)))
     if len(parts) > 1:
         shown = "; ".join(_part_text(locations, part) for part in parts[:3])
         more = f"; and {len(parts) - 3} more" if len(parts) > 3 else ""
@@ -81,10 +78,10 @@ def check_can_dock(
     stations: tuple[Station, ...],
 ) -> None:
     """Every robot must have the charge to reach a charger from where it starts."""
-    graph = corridor_graph(locations, distances)
+    graph = adjacency(locations, distances)
     chargers = {st.location for st in stations}
     for i, r in enumerate(robots):
-        lengths = nx.single_source_dijkstra_path_length(graph, r.location, weight="meters")
+        lengths = shortest_from(graph, r.location)
         metres = min(lengths.get(c, math.inf) for c in chargers)
         need = metres / r.speed * r.consumption["move"]
         if r.battery - r.battery_min < need - 1e-9:

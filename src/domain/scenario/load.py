@@ -5,12 +5,10 @@ from __future__ import annotations
 import os
 from typing import Any
 
-from pydantic import ValidationError
-
 from .convert import convert
 from .errors import ScenarioError, json_kind
 from .jsonfile import read_json
-from .raw import RawScenario, translate
+from .raw import RawScenario, ShapeError, translate
 from .types import Scenario
 
 
@@ -35,7 +33,7 @@ def parse_scenario(data: Any, file: str | None = None) -> Scenario:
         )
     try:
         raw = RawScenario.model_validate(data)
-    except ValidationError as err:
+    except ShapeError as err:
         raise translate(err, file) from None
     try:
         return convert(raw)

@@ -6,9 +6,12 @@ import dataclasses
 import math
 from collections.abc import Iterable, Iterator, Mapping, Sequence
 from dataclasses import dataclass, field
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
-import networkx as nx
+from .corridors import adjacency, all_pairs
+
+if TYPE_CHECKING:
+    import networkx as nx
 
 #: Consumption rates every robot must declare (V/min; ``move`` is per minute of travel).
 CONSUMPTION_KEYS: tuple[str, ...] = ("move", "telepresence", "bingo", "remind")
@@ -170,6 +173,7 @@ class Scenario:
         """Shortest corridor distance (m) from ``a`` to ``b``; ``math.inf`` if disconnected.
 
         All-pairs shortest paths are computed once (Dijkstra, O(V E log V)) and cached.
+        (With the standard library: see ``corridors``.)
         """
         table = self._all_pairs()
         for loc in (a, b):
@@ -178,7 +182,7 @@ class Scenario:
         return table[a].get(b, math.inf)
 
     def corridor_graph(self) -> nx.Graph:
-        """A fresh undirected graph of the corridors (edge attribute ``meters``)."""
+        """A fresh undirected networkx graph of the corridors (edge attribute ``meters``)."""
         return corridor_graph(self.locations, self.distances)
 
     def user(self, uid: str) -> User:
@@ -217,11 +221,7 @@ class Scenario:
 
     def _all_pairs(self) -> dict[str, dict[str, float]]:
         if "apsp" not in self._cache:
-            graph = self.corridor_graph()
-            self._cache["apsp"] = {
-                src: dict(lengths)
-                for src, lengths in nx.all_pairs_dijkstra_path_length(graph, weight="meters")
-            }
+            self._cache["apsp"] = all_pairs(adjacency(self.locations, self.distances))
         result: dict[str, dict[str, float]] = self._cache["apsp"]
         return result
 
@@ -229,6 +229,13 @@ class Scenario:
 def corridor_graph(
     locations: Iterable[str], distances: Iterable[tuple[str, str, float]]
 ) -> nx.Graph:
+    """An undirected networkx graph of the corridors (edge attribute ``meters``).
+
+    networkx is imported here, not with the module: loading and planning a day
+    do without it (``corridors``).
+    """
+    import networkx as nx
+
     graph = nx.Graph()
     graph.add_nodes_from(locations)
     for a, b, meters in distances:
