@@ -157,7 +157,8 @@ def test_the_import_resolver_sees_the_domain() -> None:
     assert "domain.scenario" in modules["domain.planning.model"]
     assert "domain.planning.model" in modules["domain.planning.planner"]
     assert "domain.validate" in modules["domain.cli.plan"]
-    assert "domain.cli.plan" in modules["domain.cli"]
+    # the commands' modules are imported by name, one per process (domain.cli.COMMANDS)
+    assert "domain.cli.common" in modules["domain.cli"]
 
 
 def test_planning_never_imports_execution_server_or_cli() -> None:

@@ -190,8 +190,8 @@ def test_the_command_clock_starts_once_the_options_are_parsed(
     seen: dict[str, float] = {}
     real_parser, real_budget = domain.cli.build_parser, domain.cli.plan.Budget
 
-    def parser() -> Any:
-        built = real_parser()
+    def parser(*command: str | None) -> Any:  # built with the command's module imported
+        built = real_parser(*command)
         seen["parser built"] = time.monotonic()
         return built
 

@@ -11,23 +11,34 @@ bug: the message says how to report it, ``--debug`` shows the traceback);
 (nothing written); 130 interrupted.
 
 :func:`main` catches everything and maps it to these codes; no library code
-prints or exits.  One module per command (``plan``, ``validate``,
-``generate``, ``export_pddl``), each with ``register(subparsers)`` and its
-``run(args)``; ``common`` holds what they share (exit codes, the errors that
-map to them, loading files, checking and writing output files), ``budget`` the
-time limit of a command.  A new command is a new module listed in
-:data:`COMMANDS`.
+prints or exits.  One module per command (``plan``, ``simulate``,
+``validate``, ``generate``, ``export_pddl``, ``db``, ``serve``), each with
+``register(subparsers)`` and its ``run(args)``; ``common`` holds what they
+share (exit codes, the errors that map to them, loading files, checking and
+writing output files), ``budget`` the time limit of a command.  A new command
+is a new module with a row in :data:`COMMANDS` (its name, its module, the
+one-line help its ``register`` gives it).
+
+Start-up: a process runs one command, so :func:`main` imports that command's
+module only, and with it what the command needs (the planner, the executive,
+the server...), while it builds the parser: before the command's clock starts.
+The other commands are named in the parser (from :data:`COMMANDS`) but not
+imported, and ``--version`` looks the version up only when asked.  Importing
+this package costs little more than argparse (``tests/test_startup.py``;
+``benchmarks/startup.py`` times the commands).
 """
 
 from __future__ import annotations
 
 import argparse
+import importlib
 import sys
 import time
 import traceback
 from collections.abc import Sequence
+from types import ModuleType
+from typing import Any
 
-from . import db, export_pddl, generate, plan, serve, simulate, validate
 from .common import (
     EXIT_CODES_HELP,
     EXIT_GAVE_UP,
@@ -40,23 +51,51 @@ from .common import (
     package_version,
 )
 
-#: The commands, in the order ``timelines --help`` lists them.
-COMMANDS = (plan, simulate, validate, generate, export_pddl, db, serve)
+#: The commands, in the order ``timelines --help`` lists them: the name, its module
+#: (``domain.cli.<module>``, imported only to run it or show its help) and the one-line
+#: help that module's ``register`` gives it (``tests/test_startup.py`` keeps them equal).
+COMMANDS: tuple[tuple[str, str, str], ...] = (
+    ("plan", "plan", "plan a day and print the schedule"),
+    ("simulate", "simulate", "execute a day on simulated robots, with disturbances, and log it"),
+    ("validate", "validate", "check a plan or an executed day (trace) against a scenario"),
+    ("generate", "generate", "write a seeded generated day"),
+    (
+        "export-pddl",
+        "export_pddl",
+        "write PDDL 2.2 domain and problem files (and a plan as a PDDL plan)",
+    ),
+    ("db", "db", "import a scenario into the server's database, or export it"),
+    ("serve", "serve", "serve the administrators' web page and API"),
+)
+
+#: :func:`build_parser`'s default: every command's options.
+ALL = "all"
 
 
-def build_parser() -> argparse.ArgumentParser:
-    """The argument parser (exposed for tests and docs)."""
+def command_module(module: str) -> ModuleType:
+    """The module ``domain.cli.<module>`` of a command, imported now."""
+    return importlib.import_module(f"{__name__}.{module}")
+
+
+def build_parser(command: str | None = ALL) -> argparse.ArgumentParser:
+    """The argument parser (exposed for tests and docs): every command's options, or
+    only ``command``'s (``None``: no command's); the others are named, with their
+    help, for ``--help`` and for argparse's "invalid choice" message, and their
+    modules are not imported."""
     p = argparse.ArgumentParser(
         prog="timelines",
         description="Plan, check and export the day of a team of assistive robots "
         "in a retirement home (timeline-based planning).",
         epilog=EXIT_CODES_HELP,
     )
-    p.add_argument("--version", action="version", version=f"%(prog)s {package_version()}")
+    p.add_argument("--version", action=_Version, help="show program's version number and exit")
     p.add_argument("--debug", action="store_true", help="on an internal error, show the traceback")
     sub = p.add_subparsers(dest="command", required=True, metavar="COMMAND")
-    for command in COMMANDS:
-        command.register(sub)
+    for name, module, help_line in COMMANDS:
+        if command in (ALL, name):
+            command_module(module).register(sub)
+        else:
+            sub.add_parser(name, help=help_line)
     for command_parser in sub.choices.values():
         # --debug after the command too; SUPPRESS keeps the command from resetting it
         command_parser.add_argument(
@@ -74,7 +113,14 @@ def main(argv: Sequence[str] | None = None) -> int:
     are parsed, when its work starts (e.g. reading the scenario): Python's
     start-up, the imports and building the parser are not counted.
     """
-    parser = build_parser()
+    words = sys.argv[1:] if argv is None else list(argv)
+    try:
+        parser = build_parser(_command(words))  # imports the command's module
+    except KeyboardInterrupt:
+        print("interrupted", file=sys.stderr)
+        return EXIT_INTERRUPTED
+    except BaseException as err:  # noqa: BLE001 - a command that cannot be imported is a bug
+        return _internal_error(err, debug="--debug" in words)
     try:
         args = parser.parse_args(argv)
     except SystemExit as stop:  # --help, --version, or a usage error argparse has reported
@@ -93,6 +139,26 @@ def main(argv: Sequence[str] | None = None) -> int:
         return EXIT_INTERRUPTED
     except BaseException as err:  # noqa: BLE001 - the top: every crash becomes exit 4
         return _internal_error(err, debug=getattr(args, "debug", False))
+
+
+def _command(argv: Sequence[str]) -> str | None:
+    """The command ``argv`` names, as argparse will read it: the first argument that is
+    not an option (``timelines`` itself takes only options without a value), or ``None``."""
+    return next((a for a in argv if not a.startswith("-")), None)
+
+
+class _Version(argparse.Action):
+    """``--version``: print ``timelines VERSION`` and exit, like argparse's own action,
+    but look the version up only when asked (``importlib.metadata`` alone costs more
+    than the rest of building the parser)."""
+
+    def __init__(self, option_strings: Sequence[str], dest: str, **kwargs: Any) -> None:
+        kwargs.update(nargs=0, default=argparse.SUPPRESS)
+        super().__init__(option_strings, argparse.SUPPRESS, **kwargs)
+
+    def __call__(self, parser: argparse.ArgumentParser, *_: Any) -> None:
+        sys.stdout.write(f"{parser.prog} {package_version()}\n")
+        parser.exit()
 
 
 def _internal_error(err: BaseException, *, debug: bool) -> int:

@@ -1,14 +1,21 @@
 """What the commands share: exit codes, the errors that map to them, loading input
-files, checking and writing output files."""
+files, checking and writing output files.
+
+Every command imports this module, ``--version`` and ``--help`` included, so the
+scenario's loader and ``importlib.metadata`` are imported by the functions that
+use them, not here (``plan``, whose time limit leaves the imports out, imports
+``domain.scenario`` at its top, before its clock starts).
+"""
 
 from __future__ import annotations
 
-import importlib.metadata
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 from ..outputs.files import MissingDirectoryError, write_atomic
-from ..scenario import Scenario, ScenarioError, parse_scenario, read_json
+
+if TYPE_CHECKING:
+    from ..scenario import Scenario
 
 #: Every request served (``plan``); the plan is valid (``validate``); done (the others).
 EXIT_OK = 0
@@ -54,6 +61,8 @@ REPORT_HINT = (
 
 def package_version() -> str:
     """The installed distribution's version, else the import package's ``__version__``."""
+    import importlib.metadata
+
     try:
         return importlib.metadata.version(DISTRIBUTION)
     except importlib.metadata.PackageNotFoundError:
@@ -77,6 +86,8 @@ def load(path: str) -> Scenario:
 
 def load_with_data(path: str) -> tuple[dict[str, Any], Scenario]:
     """The scenario file's JSON object (read once, for the validator) and the scenario."""
+    from ..scenario import ScenarioError, parse_scenario, read_json
+
     try:
         data = read_json(path)
         return data, parse_scenario(data, file=path)
@@ -87,6 +98,8 @@ def load_with_data(path: str) -> tuple[dict[str, Any], Scenario]:
 def read_document(path: str) -> Any:
     """The JSON document at ``path`` (a plan or a trace), read like a scenario: UTF-8
     JSON up to :data:`~domain.scenario.MAX_BYTES`; a file that cannot be read is bad input."""
+    from ..scenario import ScenarioError, read_json
+
     try:
         return read_json(path)
     except ScenarioError as err:
