@@ -12,7 +12,6 @@ no newline translation.
 from __future__ import annotations
 
 import os
-import tempfile
 from collections.abc import Mapping
 
 __all__ = ["MissingDirectoryError", "write_all_atomic", "write_atomic"]
@@ -60,6 +59,8 @@ def _stage(target: str, data: bytes) -> str:
     folder = os.path.dirname(target) or "."
     if not os.path.isdir(folder):
         raise MissingDirectoryError(f"{target}: directory {folder} does not exist; create it first")
+    import tempfile  # here: every command imports this module, --help included
+
     name = os.path.basename(target)
     handle, tmp = tempfile.mkstemp(dir=folder, prefix=f".{name}.", suffix=".tmp")
     try:
