@@ -12,7 +12,7 @@ bug: the message says how to report it, ``--debug`` shows the traceback);
 
 :func:`main` catches everything and maps it to these codes; no library code
 prints or exits.  One module per command (``plan``, ``simulate``,
-``validate``, ``generate``, ``export_pddl``, ``db``, ``serve``), each with
+``validate``, ``generate``, ``export_pddl``, ``db``, ``serve``, ``bench``), each with
 ``register(subparsers)`` and its ``run(args)``; ``common`` holds what they
 share (exit codes, the errors that map to them, loading files, checking and
 writing output files), ``budget`` the time limit of a command.  A new command
@@ -66,6 +66,7 @@ COMMANDS: tuple[tuple[str, str, str], ...] = (
     ),
     ("db", "db", "import a scenario into the server's database, or export it"),
     ("serve", "serve", "serve the administrators' web page and API"),
+    ("bench", "bench", "benchmark the planner on suites of days, against CP-SAT and peers"),
 )
 
 #: :func:`build_parser`'s default: every command's options.
