@@ -211,8 +211,12 @@ JSON = st.recursive(
     | st.floats(allow_nan=True, allow_infinity=True)
     | st.text(max_size=6)
     | st.sampled_from(["07:00", "room_1", "from", "notes", "start", "end", "id"]),
-    lambda inner: st.lists(inner, max_size=3)
-    | st.dictionaries(st.sampled_from(["start", "end", "id", "x", "notes", "min"]), inner, max_size=3),
+    lambda inner: (
+        st.lists(inner, max_size=3)
+        | st.dictionaries(
+            st.sampled_from(["start", "end", "id", "x", "notes", "min"]), inner, max_size=3
+        )
+    ),
     max_leaves=6,
 )
 

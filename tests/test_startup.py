@@ -63,7 +63,9 @@ def test_importing_the_cli_imports_no_command() -> None:
     assert not heavy_in(modules)
     for wing in ("timelines", "domain.scenario", "domain.planning", "domain.validate"):
         assert wing not in modules, wing
-    assert not [m for m in modules if m.startswith(("domain.server", "domain.execution"))]
+    assert not [
+        m for m in modules if m.startswith(("domain.server", "domain.execution", "domain.bench"))
+    ]
     assert "importlib.metadata" not in modules  # --version looks the version up when asked
     command_modules = {f"domain.cli.{module}" for _, module, _ in COMMANDS}
     assert not modules & command_modules
@@ -87,14 +89,26 @@ def test_plan_imports_neither_numpy_nor_networkx_nor_pydantic(tmp_path: Path) ->
     modules = imported_by(running(*argv))
     assert "domain.planning.planner" in modules and "domain.validate" in modules
     assert not heavy_in(modules)
-    assert not [m for m in modules if m.startswith(("domain.server", "domain.execution"))]
+    assert not [
+        m for m in modules if m.startswith(("domain.server", "domain.execution", "domain.bench"))
+    ]
     assert "domain.cli.simulate" not in modules and "domain.cli.db" not in modules
 
 
 def test_validate_imports_no_planner(tmp_path: Path) -> None:
     plan = tmp_path / "p.json"
     subprocess.run(
-        [sys.executable, "-m", "domain.cli", "plan", str(PAPER), "-o", str(plan), "--optimise", "0"],
+        [
+            sys.executable,
+            "-m",
+            "domain.cli",
+            "plan",
+            str(PAPER),
+            "-o",
+            str(plan),
+            "--optimise",
+            "0",
+        ],
         capture_output=True,
         check=True,
     )
@@ -115,7 +129,9 @@ def test_the_time_limit_still_excludes_the_imports(tmp_path: Path) -> None:
     """The command's module (and so the planner) is imported while the parser is
     built, before the clock starts: a limit far below the import time still plans."""
     code = running("plan", str(PAPER), "-o", str(tmp_path / "p.json"), "--time-limit", "0.3")
-    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, cwd=ROOT)
+    out = subprocess.run(
+        [sys.executable, "-c", code], capture_output=True, text=True, cwd=ROOT, check=False
+    )
     assert out.returncode == 0, out.stderr
 
 
@@ -201,6 +217,8 @@ def test_travel_distances_are_networkx_s(preset: str) -> None:
 def test_the_paper_day_loads_as_before() -> None:
     """A smoke test of the whole loader on the published day."""
     scenario = parse_scenario(json.loads(PAPER.read_text()))
-    assert scenario.name and scenario.robots and scenario.travel_distance(
-        scenario.locations[0], scenario.locations[0]
-    ) == 0
+    assert (
+        scenario.name
+        and scenario.robots
+        and scenario.travel_distance(scenario.locations[0], scenario.locations[0]) == 0
+    )

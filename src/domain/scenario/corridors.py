@@ -37,7 +37,7 @@ def shortest_from(graph: Adjacency, source: str) -> dict[str, float]:
     """
     if source not in graph:
         raise KeyError(f"unknown location {source!r}")
-    best = {source: 0}
+    best: dict[str, float] = {source: 0}  # an int 0, as networkx gives
     done: set[str] = set()
     heap: list[tuple[float, str]] = [(0, source)]
     while heap:

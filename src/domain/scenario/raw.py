@@ -74,7 +74,7 @@ _REQUIRED = object()
 class _Field:
     """One field: its name, JSON key, default (``_REQUIRED``) and check."""
 
-    __slots__ = ("name", "key", "default", "check", "model")
+    __slots__ = ("check", "default", "key", "model", "name")
 
     def __init__(self, name: str, annotation: str, default: Any, scope: dict[str, Any]) -> None:
         self.name = name
@@ -124,7 +124,8 @@ def _declare(cls: type[RawModel]) -> None:
     """Read the fields of ``cls`` from its annotations, after its base's (pydantic's order)."""
     scope = vars(sys.modules[cls.__module__])
     base = next((b for b in cls.__mro__[1:] if "_fields" in vars(b)), None)
-    fields = {f.name: f for f in (base._fields if base is not None else ())}
+    inherited: tuple[_Field, ...] = vars(base)["_fields"] if base is not None else ()
+    fields = {f.name: f for f in inherited}
     for name, annotation in vars(cls).get("__annotations__", {}).items():
         if not name.startswith("_"):
             fields[name] = _Field(name, annotation, vars(cls).get(name, _REQUIRED), scope)
