@@ -28,6 +28,7 @@ bench: $(BIN)/timelines
 	$(BIN)/python benchmarks/dispatch.py
 	$(BIN)/python benchmarks/execute.py
 	$(BIN)/python benchmarks/replan.py
+	$(BIN)/python benchmarks/startup.py
 
 clean:
 	rm -rf $(VENV) plan.json plan.html trace.json trace.html

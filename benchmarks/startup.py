@@ -23,9 +23,12 @@ the per-round ratios (each run against the bare start of its own round, which
 follows the load more closely).  The target is judged on (d): (e) adds the
 optimiser's deliberate 0.2 s, which is planning, not start-up.
 
-With ``--compare SRC`` every ``timelines`` command also runs, in the same
-rounds, on another revision's ``src`` folder (``PYTHONPATH=SRC`` comes before
-the editable install): before and after under the same load.
+The ``timelines`` commands run with ``PYTHONPATH`` set to this checkout's
+``src`` (the code measured is this checkout's, whatever the interpreter's
+editable install points at).  With ``--compare SRC`` every ``timelines``
+command also runs, in the same rounds, on another revision's ``src`` folder
+(``PYTHONPATH=SRC`` instead, e.g. ``git archive main src | tar -x -C DIR``):
+before and after under the same load.
 
 Then ``python -X importtime`` of (d) (``--importtime`` runs, the median of
 each module's self time): the time per package and the heaviest modules, and
@@ -54,6 +57,9 @@ from typing import Any
 ROOT = Path(__file__).resolve().parents[1]
 PAPER = ROOT / "examples" / "paper-day.json"
 
+#: The command the target is about.
+PLAN = "plan --optimise 0"
+
 #: The issue's target: the whole process at most this many bare interpreter starts.
 TARGET_RATIO = 15.0
 
@@ -63,6 +69,26 @@ TIME_LINE = re.compile(r"^@@time (\S+) (\S+) (\S+) (\S+)$", re.MULTILINE)
 
 #: One line of ``-X importtime``: self and cumulative microseconds, the indented name.
 IMPORT_LINE = re.compile(r"^import time:\s+(\d+) \|\s+(\d+) \| ( *)(\S+)$", re.MULTILINE)
+
+
+def revision(folder: Path) -> str:
+    """The commit checked out at ``folder`` (``+`` if its tracked files are changed), or "?"."""
+    try:
+        head = subprocess.run(
+            ["git", "-C", str(folder), "rev-parse", "--short", "HEAD"],
+            capture_output=True,
+            text=True,
+            check=True,
+        ).stdout.strip()
+        dirty = subprocess.run(
+            ["git", "-C", str(folder), "status", "--porcelain", "-uno"],
+            capture_output=True,
+            text=True,
+            check=True,
+        ).stdout.strip()
+    except (OSError, subprocess.CalledProcessError):
+        return "?"
+    return head + ("+" if dirty else "")
 
 
 def timelines_command() -> list[str]:
@@ -85,12 +111,12 @@ def commands(tmp: Path, compare: str | None) -> list[Command]:
     tools = [
         ("timelines --version", [*tl, "--version"]),
         ("timelines --help", [*tl, "--help"]),
-        ("plan --optimise 0", [*tl, "plan", str(PAPER), "-o", plan, "--optimise", "0"]),
+        (PLAN, [*tl, "plan", str(PAPER), "-o", plan, "--optimise", "0"]),
         ("plan (default)", [*tl, "plan", str(PAPER), "-o", plan]),
         ("validate", [*tl, "validate", str(PAPER), plan]),
     ]
     out: list[Command] = [("python -c pass", [sys.executable, "-c", "pass"], None)]
-    out += [(label, argv, None) for label, argv in tools]
+    out += [(label, argv, str(ROOT / "src")) for label, argv in tools]
     if compare:
         out += [(f"{label} [compared]", argv, compare) for label, argv in tools]
     return out
@@ -154,7 +180,11 @@ def import_times(argv: list[str], runs: int) -> dict[str, tuple[float, float, st
     parents: dict[str, str] = {}
     for _ in range(runs):
         done = subprocess.run(
-            [sys.executable, "-X", "importtime", *argv], capture_output=True, text=True, check=False
+            [sys.executable, "-X", "importtime", *argv],
+            capture_output=True,
+            text=True,
+            check=False,
+            env={**os.environ, "PYTHONPATH": str(ROOT / "src")},
         )
         pending: list[tuple[int, str]] = []  # (depth, name) not yet claimed by a parent
         for self_us, cum_us, indent, name in IMPORT_LINE.findall(done.stderr):
@@ -199,7 +229,8 @@ def show_imports(times: dict[str, tuple[float, float, str]], top: int) -> None:
         print(f"  {lib}: {state}")
 
 
-def main() -> int:
+def arguments() -> argparse.Namespace:
+    """The command line of this script."""
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("--repeats", type=int, default=15, help="rounds counted (default 15)")
     ap.add_argument("--importtime", type=int, default=5, help="-X importtime runs (default 5)")
@@ -211,50 +242,80 @@ def main() -> int:
         help="also run every timelines command on the src folder of another revision "
         "(PYTHONPATH=SRC, in the same rounds), e.g. one exported by git archive",
     )
-    args = ap.parse_args()
+    return ap.parse_args()
 
+
+def run(args: argparse.Namespace) -> dict[str, Any]:
+    """Measure: the load average around it, the rounds, the summary, the import times."""
     load_before = os.getloadavg()
-    with tempfile.TemporaryDirectory() as tmp:
+    with tempfile.TemporaryDirectory(prefix="startup-") as tmp:
         cmds = commands(Path(tmp), args.compare)
         runs = measure(cmds, args.repeats)
-        plan = next(argv for label, argv, _ in cmds if label == "plan --optimise 0")
-        plan_argv = ["-m", "domain.cli", *plan[plan.index("plan"):]]
-        times = import_times(plan_argv, args.importtime)
-    load_after = os.getloadavg()
-    rows = summary(runs)
+        plan_argv = next(argv for label, argv, _ in cmds if label == PLAN)
+        times = import_times(
+            ["-m", "domain.cli", *plan_argv[plan_argv.index("plan") :]], args.importtime
+        )
+    return {
+        "python": platform.python_version(),
+        "machine": platform.machine(),
+        "cpus": os.cpu_count(),
+        "revision": revision(ROOT),
+        "load_before": load_before,
+        "load_after": os.getloadavg(),
+        "repeats": args.repeats,
+        "compare": args.compare,
+        "commands": {label: argv for label, argv, _ in cmds},
+        "rows": summary(runs),
+        "runs": runs,
+        "imports": {
+            n: {"self_ms": s, "cum_ms": c, "imported_by": p} for n, (s, c, p) in times.items()
+        },
+    }
 
-    print(f"python {platform.python_version()} on {platform.machine()}, {os.cpu_count()} CPUs")
-    print(f"load average before {load_before[0]:.2f} {load_before[1]:.2f} {load_before[2]:.2f}, "
-          f"after {load_after[0]:.2f} {load_after[1]:.2f} {load_after[2]:.2f}")
-    print(f"{args.repeats} interleaved rounds; wall time per process (median, min), "
-          "ratio to the bare start (of medians; median of per-round ratios)")
-    if args.compare:
-        print(f"[compared]: the same command on {args.compare}")
-    print(f"  {'command':33} {'median':>8} {'min':>8} {'x bare':>7} {'x round':>8}"
-          f" {'cpu':>7} {'rss':>7}")
-    for r in rows:
+
+def report(result: dict[str, Any], top: int) -> None:
+    """Print the figures of :func:`run`."""
+    before, after = result["load_before"], result["load_after"]
+    print(
+        f"python {result['python']} on {result['machine']}, {result['cpus']} CPUs, "
+        f"timelines at {result['revision']}"
+    )
+    print(
+        f"load average before {before[0]:.2f} {before[1]:.2f} {before[2]:.2f}, "
+        f"after {after[0]:.2f} {after[1]:.2f} {after[2]:.2f}"
+    )
+    print(
+        f"{result['repeats']} interleaved rounds; wall time per process (median, min), "
+        "ratio to the bare start (of medians; median of per-round ratios)"
+    )
+    if result["compare"]:
+        print(f"[compared]: the same command on {result['compare']}")
+    print(
+        f"  {'command':33} {'median':>8} {'min':>8} {'x bare':>7} {'x round':>8}"
+        f" {'cpu':>7} {'rss':>7}"
+    )
+    for r in result["rows"]:
         extra = f" {r['cpu_s']:6.3f}s {r['rss_mb']:5.0f}MB" if "cpu_s" in r else ""
-        print(f"  {r['command']:33} {r['median_s']:7.3f}s {r['min_s']:7.3f}s "
-              f"{r['ratio']:6.1f}x {r['round_ratio']:7.1f}x{extra}")
-    plan = next(r for r in rows if r["command"] == "plan --optimise 0")
+        print(
+            f"  {r['command']:33} {r['median_s']:7.3f}s {r['min_s']:7.3f}s "
+            f"{r['ratio']:6.1f}x {r['round_ratio']:7.1f}x{extra}"
+        )
+    plan = next(r for r in result["rows"] if r["command"] == PLAN)
     verdict = "meets" if plan["ratio"] <= TARGET_RATIO else "misses"
-    print(f"target: plan --optimise 0 at most {TARGET_RATIO:g}x the bare start: "
-          f"{plan['ratio']:.1f}x, {verdict} it")
-    show_imports(times, args.top)
+    print(
+        f"target: {PLAN} at most {TARGET_RATIO:g}x the bare start: "
+        f"{plan['ratio']:.1f}x, {verdict} it"
+    )
+    times = {n: (t["self_ms"], t["cum_ms"], t["imported_by"]) for n, t in result["imports"].items()}
+    show_imports(times, top)
 
+
+def main() -> int:
+    args = arguments()
+    result = run(args)
+    report(result, args.top)
     if args.json:
-        Path(args.json).write_text(json.dumps({
-            "python": platform.python_version(),
-            "load_before": load_before,
-            "load_after": load_after,
-            "repeats": args.repeats,
-            "compare": args.compare,
-            "commands": {label: argv for label, argv, _ in cmds},
-            "rows": rows,
-            "runs": runs,
-            "imports": {n: {"self_ms": s, "cum_ms": c, "imported_by": p}
-                        for n, (s, c, p) in times.items()},
-        }, indent=1) + "\n")
+        Path(args.json).write_text(json.dumps(result, indent=1) + "\n")
     return 0
 
 
