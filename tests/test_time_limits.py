@@ -25,6 +25,8 @@ import domain.cli
 import domain.cli.plan
 import timelines.search
 from domain.cli import main
+from domain.cli.budget import Budget as CommandBudget
+from domain.cli.budget import OutOfTime
 from domain.planning.planner import plan_day
 from domain.scenario import parse_scenario
 from domain.validate import validate
@@ -213,3 +215,20 @@ def test_help_says_when_the_clock_starts_and_how_far_the_fallback_may_overrun(
     text = " ".join(capsys.readouterr().out.split())
     assert "counted from when its work starts (reading the scenario" in text
     assert "min(0.5 s, S)" in text and "status limit" in text
+
+
+def test_the_time_limit_fires_again_when_its_exception_was_swallowed() -> None:
+    """Raised inside a garbage-collector callback (hypothesis installs one) or a
+    ``__del__``, OutOfTime is only reported and lost: the timer fires again shortly,
+    until one gets through.  The first one is swallowed here by hand."""
+    began = time.monotonic()
+    swallowed = 0
+    with pytest.raises(OutOfTime), CommandBudget(0.2).enforced():
+        try:
+            while time.monotonic() - began < 10:
+                time.sleep(0.001)
+        except OutOfTime:
+            swallowed += 1  # as a gc callback would
+        while time.monotonic() - began < 10:
+            time.sleep(0.001)
+    assert swallowed == 1 and time.monotonic() - began < 5

@@ -22,6 +22,9 @@ from types import FrameType
 #: after the timer fires: freeing a half-built model of a large day takes a moment.
 MARGIN = 0.05
 
+#: Seconds after which the timer fires again when its :class:`OutOfTime` was lost.
+REARM = 0.02
+
 
 class OutOfTime(BaseException):
     """The command's time limit ran out; ``phase`` says during what."""
@@ -66,6 +69,10 @@ class Budget:
             return
 
         def alarm(signum: int, frame: FrameType | None) -> None:
+            # Raised where Python cannot pass it on (in a garbage-collector callback or a
+            # __del__) the exception is only reported, so the timer fires again shortly:
+            # until it gets through, and the ``finally`` below stops it.
+            signal.setitimer(signal.ITIMER_REAL, REARM)
             raise OutOfTime(self.phase)
 
         previous = signal.signal(signal.SIGALRM, alarm)
