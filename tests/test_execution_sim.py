@@ -457,6 +457,24 @@ def test_a_robot_running_out_on_a_corridor_stops_on_it(paper: Scenario) -> None:
 # --------------------------------------------------------------------------- delays
 
 
+def test_an_activity_running_long_stops_where_the_robot_can_still_reach_a_charger(
+    tiny: Scenario,
+) -> None:
+    """The robot's own safety: a reminder that slips is cut when the battery is down to
+    what the way to a charger needs (found by the executive's property test: a slip
+    drained a robot the plan had left exactly at that reserve)."""
+    reserve = move_volts(tiny, "A", 38)  # room_1 -> common_room -> charging_room
+    spare = 10  # seconds of reminding beyond the planned 120 s
+    battery = 0.1 * (120 + spare) / 60 + reserve
+    rig = Rig(with_robot(tiny, "A", location="room_1", battery=battery), delays=Delays(5, 1.0))
+    assert rig.env.delay("r1", "remind") > spare
+    rig.command("A", "r1", "remind", hm(10, 0), location="room_1", user="user_1", duration=120)
+    rig.run()
+    end = rig.end("r1")
+    assert (end.status, end.stamp) == ("finished", hm(10, 0) + 120 + spare)
+    assert end.battery == pytest.approx(reserve, abs=1e-6)
+
+
 def test_delays_slow_moves_and_reminders_only(tiny: Scenario) -> None:
     rig = Rig(with_robot(tiny, "A", location="room_1"), delays=Delays(5, 1.0), seed=3)
     slip_m, slip_r = rig.env.delay("m1", "move"), rig.env.delay("r1", "remind")

@@ -269,6 +269,7 @@ class _Timed(Activity):
             location, planned, self.ctx.env.delay(self.cmd.activity, self.kind)
         )
         self.b0 = sim.battery
+        self.length = min(self.length, max(planned, self._safe_seconds(location)))
         left = sim.seconds_left(self.kind)
         if left < self.length - EPS:
             self._at(self.t0 + math.floor(left + EPS), self._out_of_battery)
@@ -278,6 +279,19 @@ class _Timed(Activity):
     def _overrun(self, location: str, planned: int, slip: int) -> int:
         """The activity's length: planned plus its slip (a reminder that runs long)."""
         return planned + slip
+
+    def _safe_seconds(self, location: str) -> float:
+        """How long the activity may run before the battery falls to what the robot
+        needs to reach a charger from ``location``: the robot's own safety, so an
+        activity that runs long is cut there (never before its planned length, which
+        the plan has paid for).  O(stations)."""
+        sim, scenario = self.ctx.sim, self.ctx.env.scenario
+        rate = sim.rate(self.kind)
+        if rate <= 0:
+            return math.inf
+        metres = min(scenario.travel_distance(location, st.location) for st in scenario.stations)
+        keep = sim.spec.battery_min + metres / sim.spec.speed * sim.spec.consumption["move"]
+        return math.floor(max(0.0, sim.battery - keep) / rate + EPS)
 
     def _settle(self, t: int) -> None:
         sim = self.ctx.sim
