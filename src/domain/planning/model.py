@@ -508,7 +508,11 @@ def _add_stations_busy(
 
 
 def _add(model: DayModel, rid: str, goal: Goal | str) -> None:
+    """The request's goal into the problem, or why it cannot be served into
+    ``unservable`` (also when no robot is left to serve it: the fleet is out)."""
     if isinstance(goal, str):
         model.unservable[rid] = goal
+    elif not goal.options:
+        model.unservable[rid] = "no robot is left in service to serve it"
     else:
         model.problem.goal(goal)
