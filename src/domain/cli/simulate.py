@@ -74,6 +74,15 @@ def register(subparsers: argparse._SubParsersAction[argparse.ArgumentParser]) ->
     p.add_argument(
         "--time-limit", type=float, default=1.0, metavar="S", help="per replan (default 1 s)"
     )
+    p.add_argument(
+        "--engine",
+        default="timelines",
+        metavar="NAME[:ENCODING]",
+        help="who plans the day (unless --plan) and replans it: timelines (default) or an "
+        "installed peer (tamer, lpg, aries, kairos, tempest; see `timelines plan --help`); "
+        "a peer gets max(10, S) s for the day's plan and S per replan, and where it finds "
+        "no plan ours stands in (the log and the trace's replans say so)",
+    )
     p.add_argument("--quiet", action="store_true", help="print only the summary")
     p.set_defaults(func=run)
 
@@ -92,7 +101,12 @@ def run(args: argparse.Namespace) -> int:
         delays = parse_delays(args.delays) if args.delays else None
     except SpecError as err:
         raise InputError(str(err)) from err
+    settings = Settings(time_limit=args.time_limit)
     day = _adopt(scenario, args.plan) if args.plan else None
+    if _is_peer(args.engine):
+        settings.planner = _peer_replanner(args.engine)
+        if day is None:
+            day = _peer_plan(args, scenario)
     sim = simulate_day(
         scenario,
         plan=day,
@@ -101,9 +115,51 @@ def run(args: argparse.Namespace) -> int:
         changes=changes,
         seed=args.seed,
         speed=args.speed,
-        settings=Settings(time_limit=args.time_limit),
+        settings=settings,
     )
     return _finish(args, scenario, sim.trace)
+
+
+def _is_peer(engine: str) -> bool:
+    return engine.split(":")[0].strip().lower() != "timelines"
+
+
+def _peer_replanner(engine: str) -> Any:
+    from ..peers import PeerError
+    from ..peers.replan import peer_replanner
+
+    try:
+        return peer_replanner(engine)
+    except PeerError as err:
+        raise InputError(f"--engine {engine}: {err}") from err
+
+
+def _peer_plan(args: argparse.Namespace, scenario: Any) -> Any:
+    """The day as the peer plans it (validated like ours, then adopted), or ``None``
+    (ours plans it) when the peer finds none or an invalid one; the log says which."""
+    from ..peers import plan_with_peer
+    from ..peers.replan import PEER_TOLERANCE
+    from ..planning.adopt import AdoptError, adopt
+    from ..validate import validate
+
+    raw = json.loads(Path(args.scenario).read_text(encoding="utf-8"))
+    plan, info = plan_with_peer(scenario, args.engine, max(10.0, args.time_limit), raw=raw)
+    peer = f"peer {info.peer} ({info.encoding} encoding)"
+    if plan is None:
+        detail = f": {info.message.splitlines()[0]}" if info.message.strip() else ""
+        print(f"{peer} found no plan for the day ({info.status}{detail}); timelines plans it")
+        return None
+    broken = validate(raw, plan)
+    if broken:
+        print(f"{peer}: its plan breaks {len(broken)} rule(s) of the day; timelines plans it")
+        return None
+    try:
+        day = adopt(scenario, plan, tolerance=PEER_TOLERANCE)
+    except AdoptError as err:
+        print(f"{peer}: its plan cannot be executed ({err}); timelines plans it")
+        return None
+    print(f"the day as {peer} planned it, in {info.wall_s:.1f} s")
+    return day
 
 
 def _check_args(args: argparse.Namespace) -> None:

@@ -119,7 +119,7 @@ class Record:
             "reminders_done": sum(a["kind"] == "remind" for a in self.executed),
             "delays_absorbed": self.delays_absorbed,
             "replans": len(self.replans),
-            "repaired": sum(r.method == "repaired" for r in self.replans),
+            "repaired": sum(r.method.startswith("repaired") for r in self.replans),
             "max_replan_latency_s": round(max(lat), 6) if lat else 0.0,
             "median_replan_latency_s": round(statistics.median(lat), 6) if lat else 0.0,
         }

@@ -42,21 +42,30 @@ class AdoptError(ValueError):
     """A plan that cannot be reproduced; the message names the first activity."""
 
 
-def adopt(scenario: Scenario, plan: Mapping[str, Any], *, time_limit: float = 10.0) -> DayPlan:
+def adopt(
+    scenario: Scenario,
+    plan: Mapping[str, Any],
+    *,
+    time_limit: float = 10.0,
+    tolerance: float = 0.0,
+) -> DayPlan:
     """The :class:`DayPlan` (engine solution, hence STN, and token names) of
     ``plan``, a plan JSON our planner made for ``scenario``; activity ids are the
-    plan's.  Raises :class:`AdoptError` naming the first activity that cannot
-    be reproduced.  O(one solve of the day).
+    plan's.  ``tolerance`` (minutes): how much later than planned an activity
+    may be placed, for another planner's plan (its times need not be whole
+    seconds, and it may start an activity the instant another ends where our
+    model keeps them a second apart).  Raises :class:`AdoptError` naming the
+    first activity that cannot be reproduced.  O(one solve of the day).
     """
     acts = sorted(plan.get("activities", ()), key=lambda a: (a["start"], a["end"]))
     error: AdoptError | None = None
     for how in ("windows", "capped", "exact"):
-        model = _pinned(build(scenario), acts, plan, how)
+        model = _pinned(build(scenario), acts, plan, how, tolerance)
         result = solve(model.problem, time_limit=time_limit, resolver_order=DAY_RESOLVER_ORDER)
         info = {"engine": "timelines", "status": result.status.value, "adopted": True}
         info.update(result.stats.as_dict())
         got, tokens = read_plan(model, result, info, plan)
-        error = _difference(acts, got["activities"], result.explanation)
+        error = _difference(acts, got["activities"], result.explanation, tolerance)
         if error is None:
             last = max([0, *(id_number(a["id"]) for a in acts)])
             return DayPlan(model, result, got, tokens, last)
@@ -65,9 +74,13 @@ def adopt(scenario: Scenario, plan: Mapping[str, Any], *, time_limit: float = 10
 
 
 def _difference(
-    want: Sequence[Mapping[str, Any]], got: Sequence[Mapping[str, Any]], why: str
+    want: Sequence[Mapping[str, Any]],
+    got: Sequence[Mapping[str, Any]],
+    why: str,
+    tolerance: float = 0.0,
 ) -> AdoptError | None:
-    """Why ``got`` is not ``want`` (by id), or None when they are the same."""
+    """Why ``got`` is not ``want`` (by id), or None when they are the same (each
+    time no earlier, and at most ``tolerance`` minutes later)."""
     by_id = {a["id"]: a for a in got}
     if not by_id and want:  # no plan at all: name the activity the engine's reason names
         named = [a for a in want if _goal_of(a) and _goal_of(a) in why]
@@ -77,13 +90,23 @@ def _difference(
         b = by_id.pop(a["id"], None)
         if b is None:
             return AdoptError(f"activity {_name(a)} cannot be reproduced ({why or 'not placed'})")
-        if subject(a) != subject(b) or any(abs(a[k] - b[k]) > 1e-5 for k in TIMES):
+        if subject(a) != subject(b) or not _same_times(a, b, tolerance):
             return AdoptError(
                 f"activity {_name(a)} cannot be reproduced: re-solving gives {_name(b)}"
             )
     for b in by_id.values():
         return AdoptError(f"re-solving the plan adds activity {_name(b)}, which it does not have")
     return None
+
+
+def _same_times(a: Mapping[str, Any], b: Mapping[str, Any], tolerance: float) -> bool:
+    """Whether ``b`` keeps ``a``'s times: exactly, or for another planner's plan
+    (``tolerance`` > 0) no earlier and at most ``tolerance`` later; a move of
+    such a plan may be anywhere (the engine puts the moves between the
+    activities it keeps: when a robot leaves is the dispatcher's business)."""
+    if tolerance > 0 and a["kind"] == "move":
+        return True
+    return all(-1e-5 <= b[k] - a[k] <= tolerance + 1e-5 for k in TIMES)
 
 
 def _goal_of(a: Mapping[str, Any]) -> str:
@@ -104,11 +127,14 @@ def _name(a: Mapping[str, Any]) -> str:
 
 
 # ---------------------------------------------------------------- pinning
-def _windows(acts: Sequence[Mapping[str, Any]], how: str) -> dict[str, tuple[int, int]]:
+def _windows(
+    acts: Sequence[Mapping[str, Any]], how: str, tolerance: float = 0.0
+) -> dict[str, tuple[int, int]]:
     """Activity id -> the window (seconds) its token must lie in: from its planned
     start to its latest start (``"windows"``, the plan's own dispatch window),
     also no later than the robot's next planned activity (``"capped"``, which
-    keeps the order), or exactly its planned start (``"exact"``)."""
+    keeps the order), or exactly its planned start (``"exact"``); the latest
+    start moved ``tolerance`` minutes later."""
     out: dict[str, tuple[int, int]] = {}
     for robot in dict.fromkeys(a["robot"] for a in acts):
         mine = [a for a in acts if a["robot"] == robot and a["kind"] != "move"]
@@ -120,15 +146,19 @@ def _windows(acts: Sequence[Mapping[str, Any]], how: str) -> dict[str, tuple[int
                 if how == "capped" and i + 1 < len(mine):
                     latest = min(latest, snap(mine[i + 1]["start"]))
                 hi = max(lo, down(latest))
-            out[a["id"]] = (lo, hi + length)
+            out[a["id"]] = (lo, hi + up(tolerance) + length)
     return out
 
 
 def _pinned(
-    model: DayModel, acts: Sequence[Mapping[str, Any]], plan: Mapping[str, Any], how: str
+    model: DayModel,
+    acts: Sequence[Mapping[str, Any]],
+    plan: Mapping[str, Any],
+    how: str,
+    tolerance: float = 0.0,
 ) -> DayModel:
     """``model`` with every goal restricted to the plan's placement (see :func:`_windows`)."""
-    wins = _windows(acts, how)
+    wins = _windows(acts, how, tolerance)
     by_goal: dict[str, Mapping[str, Any]] = {}
     for a in acts:
         if a["kind"] == "telepresence":
