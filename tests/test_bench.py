@@ -427,3 +427,16 @@ def test_a_real_peer_is_measured_within_the_time_limit() -> None:
     assert "error" not in record and isinstance(record["solved"], bool)
     assert record["wall_s"] < 2.0 + 60  # the worker's start-up, the export and the grace
     assert (record["valid"] is None) == (not record["solved"])
+
+
+def test_our_optimised_planner_is_a_contender() -> None:
+    """``timelines+opt[:S]`` is ours with S seconds of the optimiser (default 0.2)."""
+    from domain.bench import contenders
+
+    assert contenders.optimise_seconds("timelines") == 0.0
+    assert contenders.optimise_seconds("timelines+opt") == contenders.DEFAULT_OPTIMISE
+    assert contenders.optimise_seconds("timelines+opt:1.5") == 1.5
+    assert contenders.contender_kind("timelines+opt:1") == "ours"
+    for bad in ("timelines+opt:x", "timelines+opt:-1", "timelines+opt:inf"):
+        with pytest.raises(contenders.ContenderError, match="timelines\\+opt:S"):
+            contenders.check_contender(bad)

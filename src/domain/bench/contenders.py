@@ -8,7 +8,9 @@ that does not, why and how to get it, without starting anything.
 
 A contender is named by a spec:
 
-* ``timelines`` -- ours;
+* ``timelines`` -- ours, its first plan (what ``timelines plan --optimise 0`` gives);
+* ``timelines+opt[:S]`` -- ours with ``S`` seconds of the anytime optimiser after the
+  first plan (default :data:`DEFAULT_OPTIMISE`, as ``timelines plan`` does);
 * ``cpsat`` -- the CP-SAT baseline;
 * ``NAME[:ENCODING]`` -- a peer of ``domain.peers`` (``tamer``, ``lpg:easy``...);
 * ``py:MODULE:FUNCTION`` -- any Python planner: ``FUNCTION(raw, time_limit)`` returns a
@@ -31,6 +33,7 @@ from ..scenario import Scenario
 __all__ = [
     "CPSAT",
     "OURS",
+    "OURS_OPTIMISED",
     "ContenderError",
     "availability",
     "check_contender",
@@ -43,7 +46,11 @@ __all__ = [
 ]
 
 OURS = "timelines"
+OURS_OPTIMISED = "timelines+opt"
 CPSAT = "cpsat"
+
+#: Seconds of optimisation of ``timelines+opt`` (the default of ``timelines plan``).
+DEFAULT_OPTIMISE = 0.2
 PYTHON = "py:"
 DISTRIBUTION = "timelines-planner"
 
@@ -114,13 +121,30 @@ def installed_others() -> list[str]:
 
 def contender_kind(spec: str) -> str:
     """``ours``, ``cpsat``, ``python`` or ``peer``."""
-    if spec == OURS:
+    if spec == OURS or spec.partition(":")[0] == OURS_OPTIMISED:
         return "ours"
     if spec == CPSAT:
         return "cpsat"
     if spec.startswith(PYTHON):
         return "python"
     return "peer"
+
+
+def optimise_seconds(spec: str) -> float:
+    """Seconds of optimisation ``spec`` asks of ours: 0 for ``timelines``, ``S`` for
+    ``timelines+opt:S`` (:data:`DEFAULT_OPTIMISE` without ``:S``)."""
+    name, colon, seconds = spec.partition(":")
+    if name == OURS:
+        return 0.0
+    if not colon:
+        return DEFAULT_OPTIMISE
+    try:
+        value = float(seconds)
+    except ValueError:
+        value = -1.0
+    if not 0 <= value < float("inf"):
+        raise ContenderError(f"{spec!r}: write {OURS_OPTIMISED}:S with S seconds >= 0")
+    return value
 
 
 def _python_target(spec: str) -> tuple[str, str]:
@@ -134,6 +158,7 @@ def check_contender(spec: str) -> None:
     """Raise :class:`ContenderError` unless ``spec`` names a contender that runs here."""
     kind = contender_kind(spec)
     if kind == "ours":
+        optimise_seconds(spec)
         return
     if kind == "python":
         module, _ = _python_target(spec)

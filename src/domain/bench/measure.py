@@ -134,8 +134,9 @@ def _ours(task: Mapping[str, Any], scenario: Scenario, raw: Mapping[str, Any]) -
     from ..planning.planner import plan_day
 
     limit = float(task["time_limit"])
+    optimise = contenders.optimise_seconds(task["planner"])
     t0, c0 = time.perf_counter(), time.process_time()
-    day = plan_day(scenario, time_limit=limit)
+    day = plan_day(scenario, time_limit=limit, optimise=optimise)
     took, cpu = time.perf_counter() - t0, time.process_time() - c0
     result = day.result
     has_plan = result.solution is not None

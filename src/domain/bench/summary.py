@@ -204,8 +204,9 @@ def cpsat_table(records: Sequence[Record]) -> Table:
         (
             "CP-SAT first full: wall (and CPU) seconds to its first plan serving every request; "
             f"best travel: after {', '.join(f'{x:g}' for x in sorted(limit)) or '-'} s of "
-            "optimisation (the time limit). Ours does not optimise travel: its first plan is "
-            "its plan."
+            "optimisation (the time limit). Ours here is its first plan (timelines); "
+            "timelines+opt, in the table of planners, spends a fraction of a second "
+            "lowering its travel."
         )
     ]
     return Table("CP-SAT baseline against timelines", headers, rows, notes)

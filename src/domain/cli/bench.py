@@ -76,8 +76,9 @@ def _run_options(be: argparse.ArgumentParser) -> None:
         "--planners",
         metavar="LIST",
         default="all",
-        help="comma-separated: timelines, cpsat, a peer NAME[:ENCODING], py:MODULE:FUNCTION; "
-        "'all' (default): timelines and every other planner installed here",
+        help="comma-separated: timelines (our first plan), timelines+opt[:S] (ours with S s "
+        "of optimisation, default 0.2 as `timelines plan`), cpsat, a peer NAME[:ENCODING], "
+        "py:MODULE:FUNCTION; 'all' (default): both of ours and every other planner installed",
     )
     add("--seeds", type=int, metavar="N", help="days per suite, seeds 1..N (default per suite)")
     add(
@@ -163,7 +164,8 @@ def _planners(text: str) -> list[str]:
         raise InputError("--planners: give at least one planner, e.g. --planners timelines,cpsat")
     out: list[str] = []
     for name in names:
-        expanded = [contenders.OURS, *contenders.installed_others()] if name == "all" else [name]
+        ours = [contenders.OURS, contenders.OURS_OPTIMISED]
+        expanded = [*ours, *contenders.installed_others()] if name == "all" else [name]
         out += [n for n in expanded if n not in out]
     for name in out:
         try:
