@@ -253,6 +253,7 @@ def _telepresence_goal(s: Scenario, req: Telepresence, robots: tuple[str, ...]) 
             subgoals=attention,
         )
         for a, b in spans
+        if robots  # the fleet out: no option, the request is unservable (_add)
     )
     return Goal(req.id, options, optional=True)
 
@@ -293,7 +294,7 @@ def _player_bundle(
     relations, prefer = (_reminder_relation(game),), _reminder_preference(game)
     remind = []
     for a, b, loc in available_intervals(u, s.horizon):
-        if b - a < game.reminder_duration:
+        if b - a < game.reminder_duration or not robots:
             continue
         value = Value.of("remind", user=uid, game=game.id, location=loc)
         attention = _attention(f"{game.id}:remind:{uid}:attention", uid, value)
@@ -429,6 +430,7 @@ def _bingo_goal(
             choose=choose,
         )
         for w in wins
+        if robots
     )
     return Goal(game.id, options, optional=True), tuple(sure)
 
