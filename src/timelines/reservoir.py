@@ -114,7 +114,7 @@ class Levels:
     """One timeline's levels as of a lane content (``stamp``): the steps, and
     the first violation once asked for (``checked``)."""
 
-    __slots__ = ("stamp", "steps", "checked", "violation")
+    __slots__ = ("checked", "stamp", "steps", "violation")
 
     def __init__(self, stamp: int, all_steps: list[Step]):
         self.stamp = stamp

@@ -29,8 +29,8 @@ from timelines import Goal, Option, Problem, Result, Solution, resolve, solve
 from ..scenario import Scenario
 from .adopt import copy_without_goals, recharge_goal
 from .defaults import DAY_FLAW_ORDER, DAY_RESOLVER_ORDER
-from .model import DayModel, build, down, up
 from .gcpause import no_gc_pause
+from .model import DayModel, build, down, up
 from .planner import DayPlan, day_plan
 from .state import DayState, snap
 
