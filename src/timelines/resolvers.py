@@ -20,8 +20,9 @@ from __future__ import annotations
 import dataclasses
 import math
 from bisect import bisect_left
-from collections.abc import Callable, Hashable, Iterator
+from collections.abc import Callable, Hashable, Iterator, Mapping
 from dataclasses import dataclass
+from typing import Any
 
 from .errors import DoesNotFit
 from .flaws import ChoiceFlaw, Flaw, GoalFlaw, ReservoirFlaw
@@ -59,6 +60,7 @@ class Place:
     open: OpenGoal
     option: Option
     option_index: int
+    timeline: str  # the option's timeline, or the one of its pool
     lane: int
     pos: int
     est: float
@@ -71,14 +73,10 @@ class Place:
     disorder: int = 0
     lft: float = INF  # the latest it can finish there (as the plan stands)
 
-    @property
-    def timeline(self) -> str:
-        return self.option.timeline
-
     def apply(self, db: PlanDB) -> None:
         goal, opt = self.open.goal, self.option
         tok = db.new_token(
-            goal.name, opt.timeline, opt.value, opt.duration, opt.state, goal=goal.name, option=opt
+            goal.name, self.timeline, opt.value, opt.duration, opt.state, goal=goal.name, option=opt
         )
         _bound(db, tok, opt)
         for rel in (*opt.relations, *opt.prefer[self.unkept :]):
@@ -91,11 +89,11 @@ class Place:
             db.set_unpreferred(goal.name, self.unkept)
         finish_goal(db, self.open, tok)
         db.set_decision(
-            goal.name, (self.option_index, opt.timeline, self.lane, db.stn.earliest(tok.start))
+            goal.name, (self.option_index, self.timeline, self.lane, db.stn.earliest(tok.start))
         )
 
     def describe(self) -> str:
-        return f"place {self.open.goal.name} on {self.option.timeline} at position {self.pos}"
+        return f"place {self.open.goal.name} on {self.timeline} at position {self.pos}"
 
 
 def finish_goal(db: PlanDB, open_goal: OpenGoal, tok: Token) -> None:
@@ -296,32 +294,142 @@ Resolver = Place | Drop | Take | Stop | Produce | Extend
 
 
 # ------------------------------------------------------------------ goals
+@dataclass(slots=True)
+class Source:
+    """Where some of a goal's placements may come from: one lane of one
+    timeline (of the option's pool) for one option (keeping ``prefer[unkept:]``), inside the window
+    ``[lo, hi]`` (the option's, cut to the horizon and to what its relations
+    imply).  ``plain``: the variant whose failure is a reason to give
+    (``unkept`` = all of ``prefer``).
+
+    The rest is read off the plan when the ordering heuristics need it
+    (:func:`source_floor`), before any placement is generated: ``first``, the
+    first position that may fit (the next token of an earlier one must start
+    before the window opens: latest starts never fall along a lane), ``est``,
+    a lower bound on any placement's earliest start there, and ``load``, a
+    lower bound on any placement's load there (``first`` plus the spent
+    reservoir share, see :class:`Place`).
+    """
+
+    option_index: int
+    option: Option
+    timeline: str
+    lane: int
+    unkept: int
+    lo: float
+    hi: float
+    plain: bool
+    first: int = -1  # -1: not read yet
+    est: float = -INF
+    load: float = 0.0
+
+    @property
+    def key(self) -> tuple[int, str, int, int]:
+        """What tells two sources of one goal apart."""
+        return self.option_index, self.timeline, self.lane, self.unkept
+
+
+#: An entry of a goal's enumeration: a source, or the reason an option (one
+#: variant of its preferred relations) has none, with its ``plain`` flag.
+Entry = Source | tuple[Reason, bool]
+
+
+def goal_entries(db: PlanDB, og: OpenGoal) -> Iterator[Entry]:
+    """The sources of ``og``'s placements in generation order (options as
+    given, the timelines of a pool in its order; for an option with preferred
+    relations, when the run weighs them, ``db.prefer``, every variant keeping
+    ``prefer[k:]``, then the plain one; lanes in order), and in their place the
+    reason of an option variant whose window is too short.
+    O(options x timelines x variants x lanes); no position is read, and an
+    option's window is worked out once for its whole pool."""
+    for oi, opt in enumerate(og.goal.options):
+        windows = _variant_windows(db, og, opt)
+        for timeline in opt.timelines:
+            for unkept, plain, lo_w, hi_w in windows:
+                yield from _entries(db, oi, opt, timeline, unkept, plain, lo_w, hi_w)
+
+
+def _variant_windows(
+    db: PlanDB, og: OpenGoal, opt: Option
+) -> list[tuple[int, bool, float, float]]:
+    """``(unkept, plain, lo, hi)`` of each variant of ``opt`` the run weighs."""
+    first = 0 if db.prefer else len(opt.prefer)
+    out = []
+    for unkept in range(first, len(opt.prefer) + 1):
+        lo_w, hi_w = _window(db, og, opt, unkept)
+        out.append((unkept, unkept == len(opt.prefer), lo_w, hi_w))
+    return out
+
+
+def _entries(
+    db: PlanDB,
+    oi: int,
+    opt: Option,
+    timeline: str,
+    unkept: int,
+    plain: bool,
+    lo_w: float,
+    hi_w: float,
+    lane: int | None = None,
+) -> Iterator[Entry]:
+    dmin = opt.duration[0]
+    if lo_w + dmin > hi_w:
+        yield WindowTooShort(timeline, dmin, lo_w, hi_w), plain
+        return
+    lanes = range(db.timelines[timeline].spec.capacity) if lane is None else (lane,)
+    for li in lanes:
+        yield Source(oi, opt, timeline, li, unkept, lo_w, hi_w, plain)
+
+
+def hinted_sources(db: PlanDB, og: OpenGoal, oi: int, timeline: str, lane: int) -> list[Source]:
+    """The sources of option ``oi`` on ``timeline``'s lane ``lane`` alone
+    (every variant of its preferred relations the run weighs), in generation
+    order: what a hint names. O(variants)."""
+    opt = og.goal.options[oi]
+    if timeline not in opt.timelines or not 0 <= lane < db.timelines[timeline].spec.capacity:
+        return []
+    return [
+        e
+        for unkept, plain, lo_w, hi_w in _variant_windows(db, og, opt)
+        for e in _entries(db, oi, opt, timeline, unkept, plain, lo_w, hi_w, lane)
+        if isinstance(e, Source)
+    ]
+
+
 def goal_resolvers(db: PlanDB, flaw: GoalFlaw) -> Iterator[Resolver]:
     """Every (option, lane, position) that survives a bounds pre-check — for an
     option with preferred relations, when the run weighs them (``db.prefer``:
-    the optimiser's), once keeping ``prefer[k:]`` for each k — then Drop."""
+    the optimiser's), once keeping ``prefer[k:]`` for each k — then Drop
+    (:func:`drop_of`)."""
     og = flaw.open
-    reasons: list[Reason] = []
-    found = False
-    for oi, opt in enumerate(og.goal.options):
-        first = 0 if db.prefer else len(opt.prefer)
-        for unkept in range(first, len(opt.prefer) + 1):  # reasons: those of the plain option
-            plain = unkept == len(opt.prefer)
-            for res in _placements(db, og, oi, opt, reasons if plain else [], unkept):
-                found = True
-                yield res
+    entries = list(goal_entries(db, og))
+    fitted: dict[tuple[int, str, int, int], bool] = {}
+    for e in entries:
+        if isinstance(e, Source):
+            places = expand(db, og, e)
+            fitted[e.key] = bool(places)
+            yield from places
     if og.goal.optional:
-        # Failed when some placement fitted; the options that had no room say so too
-        why: tuple[Reason, ...] = ((Failed(),) if found else ()) + tuple(dict.fromkeys(reasons))
-        yield Drop(og, why or (NoOption(),))
+        yield drop_of(og, entries, fitted)
 
 
-def option_placements(db: PlanDB, flaw: GoalFlaw, oi: int, opt: Option) -> Iterator[Place]:
-    """The placements of option ``oi`` of the flaw's goal alone (every variant
-    of its preferred relations the run weighs), without Drop."""
-    first = 0 if db.prefer else len(opt.prefer)
-    for unkept in range(first, len(opt.prefer) + 1):
-        yield from _placements(db, flaw.open, oi, opt, [], unkept)
+def drop_of(
+    og: OpenGoal, entries: list[Entry], fitted: Mapping[tuple[int, str, int, int], bool]
+) -> Drop:
+    """The Drop of an optional goal once all its ``entries`` are expanded
+    (``fitted``: source key -> whether it gave a placement): ``Failed`` when
+    some placement fitted, and the plain variants' reasons in generation order
+    (a source with no room: ``NoSlot``)."""
+    reasons: list[Reason] = []
+    for e in entries:
+        if isinstance(e, Source):
+            if e.plain and not fitted[e.key]:
+                reasons.append(NoSlot(e.timeline, e.option.duration[0], e.lo, e.hi))
+        elif e[1]:
+            reasons.append(e[0])
+    found = any(fitted.values())
+    why: tuple[Reason, ...] = ((Failed(),) if found else ()) + tuple(dict.fromkeys(reasons))
+    return Drop(og, why or (NoOption(),))
 
 
 def _window(db: PlanDB, og: OpenGoal, opt: Option, unkept: int = 0) -> tuple[float, float]:
@@ -336,58 +444,117 @@ def _window(db: PlanDB, og: OpenGoal, opt: Option, unkept: int = 0) -> tuple[flo
     return max(lo_w, lo_r), min(hi_w, hi_r)
 
 
-def _placements(
-    db: PlanDB, og: OpenGoal, oi: int, opt: Option, reasons: list[Reason], unkept: int = 0
-) -> Iterator[Place]:
-    """Each lane position where ``opt`` (keeping ``prefer[unkept:]``) fits between
-    its neighbours' bounds (with the transitions into and out of it) inside its
-    window. O(lane length)."""
-    tl = db.timelines[opt.timeline]
-    lo_w, hi_w = _window(db, og, opt, unkept)
+def _first_position(db: PlanDB, seq: list[Token], lo: float) -> int:
+    """The first position of ``seq`` whose next token may start at or after
+    ``lo`` (latest starts never fall along a lane). O(log n)."""
+    latest = db.stn.latest
+    return bisect_left(seq, lo, key=lambda t: latest(t.start)) if seq else 0
+
+
+#: How many positions :func:`source_floor` bounds one by one (with the transition in).
+FLOOR_POSITIONS = 2
+
+
+def _floor_at(
+    db: PlanDB, tl: TimelineState, seq: list[Token], first: int, src: Source
+) -> tuple[float, int]:
+    """Floors on the earliest start and on the position of any placement of
+    ``src`` at a position ``>= first`` of ``seq`` (see :func:`source_floor`).
+    A position is passed over when even without the transition out the token
+    cannot fit before the next one (as :func:`expand` would find). O(1)."""
+    earliest, latest = db.stn.earliest, db.stn.latest
+    moves, state, dmin = tl.spec.transitions is not None, src.option.state, src.option.duration[0]
+    best, alive, n = INF, -1, len(seq)
+    for pos in range(first, min(first + FLOOR_POSITIONS, n + 1)):
+        est = earliest(seq[pos - 1].end) if pos > 0 else db.h0
+        if moves:
+            try:
+                est += db.setup(tl, prev_state(seq, pos, tl), state)
+            except DoesNotFit:
+                continue  # no placement at pos
+        lft = min(latest(seq[pos].start), src.hi) if pos < n else src.hi
+        if max(est, src.lo) + dmin > lft:
+            continue
+        best, alive = min(best, est), pos if alive < 0 else alive
+    last = first + FLOOR_POSITIONS  # positions from here on: after seq[last - 1]
+    if last <= n:
+        best, alive = min(best, earliest(seq[last - 1].end)), last if alive < 0 else alive
+    return best, (alive if alive >= 0 else first)
+
+
+def rough_floor(db: PlanDB, src: Source) -> Source:
+    """Fill in ``src``'s ``est`` and ``load`` with bounds read without its lane
+    (the window's start; the spent share alone), at or below what
+    :func:`source_floor` reads: a floor of the floor. O(1)."""
+    src.est, src.load = src.lo, 10 * spent_share(db, db.timelines[src.timeline])
+    return src
+
+
+def source_floor(db: PlanDB, src: Source) -> Source:
+    """Fill in ``src``'s ``first``, ``est`` and ``load`` (see :class:`Source`):
+    every placement :func:`expand` can give has ``pos >= first``, an earliest
+    start ``>= est`` and a load ``>= load``. O(log lane length).
+
+    ``est``: the window's start, and the least of what each of the first
+    :data:`FLOOR_POSITIONS` positions from ``first`` allows (the earliest end
+    of the token before it, plus the transition from its state) and what any
+    later position does (at least the earliest end of the token before it:
+    earliest ends never fall along a lane); ``load``: from the first of those
+    positions where the token may fit.  The transitions matter: a
+    robot's first slot of the day is right after its start, so without them
+    every idle robot of a pool would look as good as the nearest one."""
+    tl = db.timelines[src.timeline]
+    seq = tl.lanes[src.lane].tokens
+    first = _first_position(db, seq, src.lo)
+    est, pos = _floor_at(db, tl, seq, first, src)
+    src.first, src.est = first, max(est, src.lo)
+    src.load = pos + 10 * spent_share(db, tl)
+    return src
+
+
+def expand(db: PlanDB, og: OpenGoal, src: Source) -> list[Place]:
+    """Each position of ``src``'s lane where its option fits between the
+    neighbours' bounds (with the transitions into and out of it) inside the
+    window, in lane order. O(lane length)."""
+    opt, unkept, lo_w, hi_w = src.option, src.unkept, src.lo, src.hi
+    tl = db.timelines[src.timeline]
     dmin = opt.duration[0]
-    if lo_w + dmin > hi_w:
-        reasons.append(WindowTooShort(opt.timeline, dmin, lo_w, hi_w))
-        return
     spent = spent_share(db, tl)
     earliest, latest = db.stn.earliest, db.stn.latest
     moves = tl.spec.transitions is not None
     state = opt.state
     hinted = _hinted_start(db.hints.get(og.goal.name))
-    for li, lane in enumerate(tl.lanes):
-        seq = lane.tokens
-        n = len(seq)
-        fitted = False
-        misses = _misses(db, seq, hinted) if hinted is not None else None
-        # positions whose next token must start before the window opens cannot fit
-        # (latest starts grow along a lane): skip them, by bisection on long lanes
-        first = bisect_left(seq, lo_w, key=lambda t: latest(t.start)) if n > 8 else 0
-        for pos in range(first, n + 1):
-            prev = seq[pos - 1] if pos > 0 else None
-            nxt = seq[pos] if pos < n else None
-            if nxt is not None and latest(nxt.start) < lo_w:
+    oi, li = src.option_index, src.lane
+    seq = tl.lanes[li].tokens
+    n = len(seq)
+    misses = _misses(db, seq, hinted) if hinted is not None else None
+    first = src.first if src.first >= 0 else _first_position(db, seq, lo_w)
+    out: list[Place] = []
+    for pos in range(first, n + 1):
+        prev = seq[pos - 1] if pos > 0 else None
+        nxt = seq[pos] if pos < n else None
+        if nxt is not None and latest(nxt.start) < lo_w:
+            continue
+        if prev is not None and earliest(prev.end) > hi_w:
+            break
+        est = earliest(prev.end) if prev is not None else db.h0
+        next_latest = lft = latest(nxt.start) if nxt is not None else hi_w
+        into, out_, detour = 0, 0, 0.0
+        if moves:  # the transitions into and out of the new token
+            got = _moves(db, tl, seq, pos, state, nxt)
+            if got is None:
                 continue
-            if prev is not None and earliest(prev.end) > hi_w:
-                break
-            est = earliest(prev.end) if prev is not None else db.h0
-            next_latest = lft = latest(nxt.start) if nxt is not None else hi_w
-            into, out, detour = 0, 0, 0.0
-            if moves:  # the transitions into and out of the new token
-                got = _moves(db, tl, seq, pos, state, nxt)
-                if got is None:
-                    continue
-                into, out, detour = got
-            est, lft = max(est + into, lo_w), min(lft - out, hi_w)
-            if est + dmin <= lft:
-                fitted = True
-                # room before a token whose time is fixed: the executive absorbs delays there
-                fixed = nxt is not None and next_latest <= earliest(nxt.start)
-                squeeze = 1.0 / (1.0 + max(lft - est - dmin, 0.0)) if fixed else 0.0
-                disorder = misses[pos] if misses is not None else 0
-                load = pos + 10 * spent
-                yield Place(og, opt, oi, li, pos, est, est + dmin, load, "place", detour, squeeze,
-                            unkept, disorder, lft)  # fmt: skip
-        if not fitted:
-            reasons.append(NoSlot(opt.timeline, dmin, lo_w, hi_w))
+            into, out_, detour = got
+        est, lft = max(est + into, lo_w), min(lft - out_, hi_w)
+        if est + dmin <= lft:
+            # room before a token whose time is fixed: the executive absorbs delays there
+            fixed = nxt is not None and next_latest <= earliest(nxt.start)
+            squeeze = 1.0 / (1.0 + max(lft - est - dmin, 0.0)) if fixed else 0.0
+            disorder = misses[pos] if misses is not None else 0
+            load = pos + 10 * spent
+            out.append(Place(og, opt, oi, src.timeline, li, pos, est, est + dmin, load, "place",
+                             detour, squeeze, unkept, disorder, lft))  # fmt: skip
+    return out
 
 
 def _moves(
@@ -511,7 +678,8 @@ def reservoir_resolvers(db: PlanDB, flaw: ReservoirFlaw) -> Iterator[Resolver]:
     cover the deficit plus the detour.  Never right next to a refill of the same
     producer (that one is extended instead).  Refills whose drive there runs
     short come last: they need another refill (or an extension) before them.
-    O(gaps x producers x lane length).
+    O(gaps x producers x lane length), the work of a gap done once per kind of
+    producer alike there (same state, duration bounds and rate).
     """
     v = flaw.violation
     tl = db.timelines[v.timeline]
@@ -526,17 +694,18 @@ def reservoir_resolvers(db: PlanDB, flaw: ReservoirFlaw) -> Iterator[Resolver]:
             _level_before(v, pos), prev_state(seq, pos, tl), seq[pos].state if pos < n else None
         )
         headroom = _headroom(res, v, pos)
+        alike: dict[tuple[Any, ...], tuple[bool, float, tuple[int, ...]]] = {}
         for opt in res.producers:
             if _next_to_refill(seq, pos, opt):
                 continue
-            arrive = gap.level + _move(res, gap.state, opt.state)
-            short = arrive < res.lo + res.reserve(opt.state) - EPS and arrive < gap.level
-            detour = (
-                _direct(db, tl, gap.state, opt.state)
-                + _direct(db, tl, opt.state, gap.nxt)
-                - _direct(db, tl, gap.state, gap.nxt)
-            )
-            for dur in _refill_lengths(res, opt, v, gap, headroom):
+            # producers alike here (state, duration bounds, rate: e.g. the
+            # stations of one charging room) share the work of the gap
+            like = (opt.state, opt.duration, res.rate(opt.value))
+            got = alike.get(like)
+            if got is None:
+                got = alike[like] = _refill_here(db, tl, res, opt, v, gap, headroom)
+            short, detour, lengths = got
+            for dur in lengths:
                 if short:
                     later.append(
                         Produce(
@@ -546,6 +715,27 @@ def reservoir_resolvers(db: PlanDB, flaw: ReservoirFlaw) -> Iterator[Resolver]:
                 else:
                     yield Produce(v.timeline, opt, pos, dur, score=-pos, detour=detour, violation=v)
     yield from later
+
+
+def _refill_here(
+    db: PlanDB,
+    tl: TimelineState,
+    res: Reservoir,
+    opt: Option,
+    v: Violation,
+    gap: _Gap,
+    headroom: float,
+) -> tuple[bool, float, tuple[int, ...]]:
+    """A refill by ``opt`` in ``gap``: whether the drive there runs short, its
+    detour, and its lengths (:func:`_refill_lengths`)."""
+    arrive = gap.level + _move(res, gap.state, opt.state)
+    short = arrive < res.lo + res.reserve(opt.state) - EPS and arrive < gap.level
+    detour = (
+        _direct(db, tl, gap.state, opt.state)
+        + _direct(db, tl, opt.state, gap.nxt)
+        - _direct(db, tl, gap.state, gap.nxt)
+    )
+    return short, detour, tuple(_refill_lengths(res, opt, v, gap, headroom))
 
 
 def _extensions(v: Violation, res: Reservoir, seq: list[Token], n: int) -> Iterator[Extend]:

@@ -34,7 +34,7 @@ import dataclasses
 import math
 import random
 import time
-from collections.abc import Callable, Mapping
+from collections.abc import Iterator, Mapping
 from dataclasses import dataclass, field
 from enum import Enum
 from typing import Any
@@ -47,11 +47,12 @@ from .heuristics import (
     FLAW_ORDERS,
     RESOLVER_ORDERS,
     FlawOrder,
+    ordered_goal_resolvers,
 )
 from .plan import DBMark, OpenGoal, PlanDB, Rank
 from .problem import Goal, Problem
 from .reasons import NotTried
-from .resolvers import RESOLVERS, Drop, Place, Produce, Resolver, option_placements
+from .resolvers import RESOLVERS, Drop, Place, Produce, Resolver, expand, hinted_sources
 from .solution import Solution, extract
 from .stn import Inconsistent
 
@@ -206,6 +207,11 @@ class _Limit(Exception):
     pass
 
 
+class _Redropped(Exception):
+    """An improvement round cannot gain any more (its goal dropped again, or as
+    many goals dropped as in the plan to beat): the round ends."""
+
+
 _NOT_TRIED = NotTried()  # dropped untried, the limit not known
 
 
@@ -223,16 +229,30 @@ class _Stage:
 
 @dataclass(slots=True)
 class _Frame:
-    """A choice point: a flaw, its ordered resolvers, the one applied now."""
+    """A choice point: a flaw, its ordered resolvers not tried yet (generated
+    as they are needed, always at this node's state), the one applied now."""
 
     flaw: Flaw
-    resolvers: list[Resolver]
+    resolvers: Iterator[Resolver]
     optional: bool
     budget_from: int  # backtracks counted when the node was opened
-    next: int = 0
     mark: DBMark | None = None
     changed: str | None = None  # the timeline the applied resolver changed
-    more: Callable[[], list[Resolver]] | None = None  # the resolvers not generated yet
+    ahead: Resolver | None = None  # the next resolver, read ahead by left()
+
+    def pop(self) -> Resolver | None:
+        """The next resolver to try (``None``: none left)."""
+        res = self.ahead
+        if res is not None:
+            self.ahead = None
+            return res
+        return next(self.resolvers, None)
+
+    def left(self) -> bool:
+        """Whether a resolver is left to try (the database at this node's state)."""
+        if self.ahead is None:
+            self.ahead = next(self.resolvers, None)
+        return self.ahead is not None
 
 
 @dataclass(frozen=True)
@@ -312,6 +332,7 @@ class _Run:
         not_tried: NotTried = _NOT_TRIED,
         knobs: Knobs = _DEFAULT_KNOBS,
         db: PlanDB | None = None,
+        beat: int | None = None,
     ):
         cfg = solver.settings
         self.settings = cfg
@@ -319,7 +340,8 @@ class _Run:
         self.stats = solver.stats
         self.knobs = knobs
         self.rng = knobs.rng if knobs.rng is not None else solver.rng
-        self.order = RESOLVER_ORDERS[knobs.order or cfg.resolver_order]
+        self.order_name = knobs.order or cfg.resolver_order
+        self.order = RESOLVER_ORDERS[self.order_name]
         self.bounds = bounds
         self.deadline = deadline
         self.hints = hints
@@ -331,6 +353,8 @@ class _Run:
         self.not_tried = not_tried  # the reason of a goal dropped untried
         self.cause = ""  # the first limit this run reached ("time", "nodes", "memory")
         rank = _ranking(FLAW_ORDERS[cfg.flaw_order], solver.problem.horizon, promote, knobs.demote)
+        self.promote = promote  # an improvement round's goals: dropping one ends the run
+        self.beat = math.inf if beat is None else beat  # as many drops also end it
         self.fresh = db is None  # a database of its own, the facts still to place
         if db is None:
             db = PlanDB(solver.problem, pins=cfg.pins, rank=rank)
@@ -343,7 +367,21 @@ class _Run:
         self.jump: int | None = None  # back-jump target depth
         self.cut = False  # bounded backtracking gave up on a required flaw
         self.incomplete = ""  # why a failure would not be a proof
-        self.why = ""  # the last failure, for the explanation
+        self._why = ""  # why the search failed, for the explanation
+        self.failure: tuple[Resolver, Exception] | None = None  # the last resolver that failed
+
+    @property
+    def why(self) -> str:
+        """The last failure (a resolver that did not fit, spelt out only when
+        read), or what a node that failed said."""
+        if self.failure is not None:
+            res, err = self.failure
+            self._why, self.failure = f"{res.describe()}: {err}", None
+        return self._why
+
+    @why.setter
+    def why(self, text: str) -> None:
+        self._why, self.failure = text, None
 
     # ------------------------------------------------------------ the loop
     def search(self) -> bool:
@@ -371,41 +409,48 @@ class _Run:
             return True
         stats.flaws[flaw.kind] = stats.flaws.get(flaw.kind, 0) + 1
         optional = isinstance(flaw, GoalFlaw) and flaw.open.goal.optional
-        resolvers: list[Resolver]
+        resolvers: Iterator[Resolver]
         if optional and self.bounds.goal_backtracks < 0:
             assert isinstance(flaw, GoalFlaw)
-            resolvers = [Drop(flaw.open, (self.not_tried,))]  # placements would all be skipped
+            resolvers = iter((Drop(flaw.open, (self.not_tried,)),))  # placements all skipped
         else:
-            resolvers, more = self._resolvers(flaw)
-            self.stack.append(_Frame(flaw, resolvers, optional, stats.backtracks, more=more))
-            return False
+            resolvers = self._resolvers(flaw)
         self.stack.append(_Frame(flaw, resolvers, optional, stats.backtracks))
         return False
 
-    def _resolvers(self, flaw: Flaw) -> tuple[list[Resolver], Callable[[], list[Resolver]] | None]:
-        """The flaw's resolvers in the order to try them.  For a goal whose hint
-        names its placement, only the hinted option's placements on the hinted
-        lane at first (they come first in every order); the others are
-        generated if those all fail (a replay rarely needs them)."""
+    def _resolvers(self, flaw: Flaw) -> Iterator[Resolver]:
+        """The flaw's resolvers in the order to try them.  A goal's are
+        generated lazily, best first (:func:`ordered_goal_resolvers`), unless
+        ties are broken at random; then they are all generated and shuffled
+        before sorting — for a goal whose hint names its placement, only the
+        hinted option's placements on the hinted lane at first (they come
+        first in every order), the others if those all fail (a replay rarely
+        needs them)."""
+        if isinstance(flaw, GoalFlaw) and self.rng is None:
+            return ordered_goal_resolvers(self.db, flaw, self.order_name, self.hints)
         hinted = self._hinted(flaw)
         if hinted is None:
-            return self._ordered(list(RESOLVERS[flaw.kind](self.db, flaw))), None
+            return iter(self._ordered(list(RESOLVERS[flaw.kind](self.db, flaw))))
         assert isinstance(flaw, GoalFlaw)
-        oi, lane = hinted
+        return self._hinted_first(flaw, *hinted)
+
+    def _hinted_first(self, flaw: GoalFlaw, oi: int, timeline: str, lane: int) -> Iterator[Resolver]:
+        db, og = self.db, flaw.open
 
         def first(r: Resolver) -> bool:
-            return isinstance(r, Place) and r.option_index == oi and r.lane == lane
+            return (
+                isinstance(r, Place)
+                and (r.option_index, r.timeline, r.lane) == (oi, timeline, lane)
+            )
 
-        def more() -> list[Resolver]:
-            return self._ordered([r for r in RESOLVERS[flaw.kind](self.db, flaw) if not first(r)])
+        yield from self._ordered(
+            [p for src in hinted_sources(db, og, oi, timeline, lane) for p in expand(db, og, src)]
+        )
+        yield from self._ordered([r for r in RESOLVERS[flaw.kind](db, flaw) if not first(r)])
 
-        option = flaw.open.goal.options[oi]
-        return self._ordered(
-            [r for r in option_placements(self.db, flaw, oi, option) if first(r)]
-        ), more
-
-    def _hinted(self, flaw: Flaw) -> tuple[int, int] | None:
-        """``(option, lane)`` of the hint for a goal flaw, when it names one of its options."""
+    def _hinted(self, flaw: Flaw) -> tuple[int, str, int] | None:
+        """``(option, timeline, lane)`` of the hint for a goal flaw, when it
+        names one of its options."""
         if not self.hints or not isinstance(flaw, GoalFlaw):
             return None
         hint = self.hints.get(flaw.open.goal.name)
@@ -413,9 +458,9 @@ class _Run:
             return None
         oi, timeline, lane, _start = hint
         options = flaw.open.goal.options
-        if not 0 <= oi < len(options) or options[oi].timeline != timeline:
+        if not 0 <= oi < len(options) or timeline not in options[oi].timelines:
             return None
-        return oi, lane
+        return oi, timeline, lane
 
     def _ordered(self, candidates: list[Resolver]) -> list[Resolver]:
         if self.rng is not None:
@@ -443,14 +488,10 @@ class _Run:
     def _advance(self, frame: _Frame) -> bool:
         """Apply the frame's next resolver that fits (True), or give up (False)."""
         db, stats, bounds = self.db, self.stats, self.bounds
-        while frame.next < len(frame.resolvers) or frame.more is not None:
-            if frame.next == len(frame.resolvers):
-                assert frame.more is not None
-                frame.resolvers.extend(frame.more())  # at the frame's own state again
-                frame.more = None
-                continue
-            res = frame.resolvers[frame.next]
-            frame.next += 1
+        while True:
+            res = frame.pop()
+            if res is None:
+                return False
             spent = stats.backtracks - frame.budget_from
             is_drop = isinstance(res, Drop)
             if frame.optional and not is_drop and spent > bounds.goal_backtracks:
@@ -466,11 +507,14 @@ class _Run:
             except (Inconsistent, DoesNotFit) as err:
                 db.undo(mark)
                 stats.failed_resolvers += 1
-                self.why = f"{res.describe()}: {err}"
+                self.failure = (res, err)
                 continue
+            if is_drop and (
+                res.open.goal.name in self.promote or len(db.drops) >= self.beat
+            ):
+                raise _Redropped()  # the round cannot gain any more: the rest would be wasted
             frame.mark, frame.changed = mark, res.timeline
             return True
-        return False
 
     def _close(self, frame: _Frame) -> None:
         """A node failed: note what its flaw says about the failure."""
@@ -485,7 +529,7 @@ class _Run:
                     f"filling up or covering it) are not every way to cover "
                     f"{flaw.violation.describe()}"
                 )
-        if isinstance(flaw, GoalFlaw) and not any(isinstance(r, Drop) for r in frame.resolvers):
+        if isinstance(flaw, GoalFlaw) and not frame.optional:
             self.why = self.why or f"goal {flaw.open.goal.name} cannot be placed"
 
     def _backtrack(self) -> None:
@@ -502,7 +546,7 @@ class _Run:
                 self.jump = None
                 return
             # back-jumping over this node: its choice is not the culprit
-            left = parent.next < len(parent.resolvers) or parent.more is not None
+            left = parent.left()
             if left and not self.incomplete:
                 self.incomplete = "a back-jump skipped decisions that had alternatives left"
             stack.pop()
@@ -528,6 +572,9 @@ class _Run:
             db.open(OpenGoal(g, None, not g.optional))
         try:
             ok = self.search()
+        except _Redropped:
+            why = "the goal this improvement round is for was dropped again"
+            return Result(Status.LIMIT, None, stats, why)
         except _Limit:
             elapsed = time.perf_counter() - t0
             why = f"stopped after {stats.nodes} nodes / {elapsed:.2f}s ({self.cause} limit)"
@@ -661,8 +708,9 @@ class Solver:
         hints: Mapping[str, Any] | None = None,
         promote: frozenset[str] = frozenset(),
         stages: tuple[_Stage, ...] = (),
+        beat: int | None = None,
     ) -> tuple[Result, _Run]:
-        run = _Run(self, bounds, deadline, hints, promote, stages=stages)
+        run = _Run(self, bounds, deadline, hints, promote, stages=stages, beat=beat)
         result = run.result(t0)
         if result.status is Status.LIMIT and run.cause and not self.stats.stopped:
             self.stats.stopped = run.cause
@@ -738,7 +786,11 @@ class Solver:
         For each dropped goal in turn, solve again with that goal placed before
         the other optional goals (the best plan's decisions as hints for the
         rest); keep the new plan if it serves more goals.  Each round is one
-        re-solve; stops when a pass gains nothing or time runs out.
+        re-solve, cut short as soon as it cannot serve more: its goal dropped
+        again (it is decided first, so a round that cannot place it costs a few
+        nodes, not a day's worth) or as many goals dropped as in the best plan
+        (a drop undone by a later backtrack is not waited for: the round would
+        rarely gain); stops when a pass gains nothing or time runs out.
         """
         assert best.solution is not None
         tried: set[str] = set()
@@ -750,7 +802,14 @@ class Solver:
             goal = todo[0]
             tried.add(goal)
             hints = {**best.solution.hints(), **base_hints}
-            cand, _ = self._run(t0, self._default_bounds(), end, hints, frozenset([goal]))
+            cand, _ = self._run(
+                t0,
+                self._default_bounds(),
+                end,
+                hints,
+                frozenset([goal]),
+                beat=len(best.solution.dropped),
+            )
             if (
                 cand.solved
                 and cand.solution is not None

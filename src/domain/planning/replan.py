@@ -19,10 +19,8 @@ only when something is lost (``Replanned.compared`` says when).
 
 from __future__ import annotations
 
-import contextlib
-import gc
 import time
-from collections.abc import Iterator, Mapping, Sequence
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -31,6 +29,7 @@ from timelines import Goal, Option, Problem, Result, Solution, resolve, solve
 from ..scenario import Scenario
 from .adopt import copy_without_goals, recharge_goal
 from .defaults import DAY_FLAW_ORDER, DAY_RESOLVER_ORDER
+from .gcpause import no_gc_pause
 from .model import DayModel, build, down, up
 from .planner import DayPlan, day_plan
 from .state import DayState, snap
@@ -87,23 +86,6 @@ def replan(
     """
     with no_gc_pause():
         return _replan(scenario, state, previous, time_limit, planner_options)
-
-
-@contextlib.contextmanager
-def no_gc_pause() -> Iterator[None]:
-    """The cyclic garbage collector off for the duration (then back as it was).
-
-    A full collection in the middle of a replan costs more than the replan
-    (measured: 115 ms against 10 ms on a paper day in a process holding a few
-    plans); what a replan leaves is collected after it, when the executive has
-    dispatched the new plan."""
-    was = gc.isenabled()
-    gc.disable()
-    try:
-        yield
-    finally:
-        if was:
-            gc.enable()
 
 
 def _replan(
@@ -249,15 +231,19 @@ def translate_hints(old: Problem, solution: Solution, new: Problem) -> dict[str,
         if len(g_old.options) == 1 and len(g_new.options) == 1:
             hints[name] = dec
             continue
-        match = _same_option(g_old.options[oi], g_new.options, start)
+        match = _same_option(g_old.options[oi], timeline, g_new.options, start)
         hints[name] = None if match is None else (match, timeline, lane, start)
     return hints
 
 
-def _same_option(opt: Option, options: Sequence[Option], start: float) -> int | None:
+def _same_option(
+    opt: Option, timeline: str, options: Sequence[Option], start: float
+) -> int | None:
+    """The option of ``options`` like ``opt`` (value, state) open to
+    ``timeline`` whose window holds ``start``, else the nearest such window."""
     best: tuple[float, int] | None = None
     for i, o in enumerate(options):
-        if (o.timeline, o.value, o.state) != (opt.timeline, opt.value, opt.state):
+        if (o.value, o.state) != (opt.value, opt.state) or timeline not in o.timelines:
             continue
         lo, hi = o.window if o.window is not None else (-float("inf"), float("inf"))
         miss = max(0.0, lo - start, start + o.duration[0] - hi)
