@@ -430,7 +430,7 @@ def test_a_real_peer_is_measured_within_the_time_limit() -> None:
 
 
 def test_our_optimised_planner_is_a_contender() -> None:
-    """``timelines+opt[:S]`` is ours with S seconds of the optimiser (default 0.2)."""
+    """``timelines+opt[:S]`` is ours with S seconds of the optimiser (default 0.5, as ``timelines plan``)."""
     from domain.bench import contenders
 
     assert contenders.optimise_seconds("timelines") == 0.0

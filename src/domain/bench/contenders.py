@@ -28,6 +28,7 @@ import time
 from collections.abc import Callable, Mapping
 from typing import Any
 
+from ..planning.defaults import DAY_OPTIMISE
 from ..scenario import Scenario
 
 __all__ = [
@@ -50,7 +51,7 @@ OURS_OPTIMISED = "timelines+opt"
 CPSAT = "cpsat"
 
 #: Seconds of optimisation of ``timelines+opt`` (the default of ``timelines plan``).
-DEFAULT_OPTIMISE = 0.2
+DEFAULT_OPTIMISE = DAY_OPTIMISE
 PYTHON = "py:"
 DISTRIBUTION = "timelines-planner"
 

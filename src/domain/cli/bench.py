@@ -77,7 +77,7 @@ def _run_options(be: argparse.ArgumentParser) -> None:
         metavar="LIST",
         default="all",
         help="comma-separated: timelines (our first plan), timelines+opt[:S] (ours with S s "
-        "of optimisation, default 0.2 as `timelines plan`), cpsat, a peer NAME[:ENCODING], "
+        "of optimisation, default 0.5 as `timelines plan`), cpsat, a peer NAME[:ENCODING], "
         "py:MODULE:FUNCTION; 'all' (default): both of ours and every other planner installed",
     )
     add("--seeds", type=int, metavar="N", help="days per suite, seeds 1..N (default per suite)")

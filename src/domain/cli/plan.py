@@ -12,7 +12,7 @@ from timelines import FLAW_ORDERS, RESOLVER_ORDERS, Result, Status
 
 from .. import validate as _checker  # noqa: F401 - imported before the command's clock starts
 from ..outputs.report import schedule_text
-from ..planning.defaults import DAY_FLAW_ORDER, DAY_RESOLVER_ORDER
+from ..planning.defaults import DAY_FLAW_ORDER, DAY_OPTIMISE, DAY_RESOLVER_ORDER
 from ..planning.model import DayModel, build
 from ..scenario import Scenario
 from .budget import Budget, OutOfTime
@@ -46,7 +46,7 @@ MAX_OVERRUN = 0.5
 
 #: Seconds spent lowering the first plan's travel by default: the paper day
 #: stays under a second for the whole command (see benchmarks/README.md).
-DEFAULT_OPTIMISE = 0.2
+DEFAULT_OPTIMISE = DAY_OPTIMISE
 
 
 def register(subparsers: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
