@@ -8,7 +8,7 @@ from collections.abc import Iterable, Iterator, Mapping, Sequence
 from dataclasses import dataclass, field
 from typing import TYPE_CHECKING, Any
 
-from .corridors import adjacency, all_pairs
+from .corridors import Adjacency, adjacency, shortest_from
 
 if TYPE_CHECKING:
     import networkx as nx
@@ -172,14 +172,19 @@ class Scenario:
     def travel_distance(self, a: str, b: str) -> float:
         """Shortest corridor distance (m) from ``a`` to ``b``; ``math.inf`` if disconnected.
 
-        All-pairs shortest paths are computed once (Dijkstra, O(V E log V)) and cached.
-        (With the standard library: see ``corridors``.)
+        The distances from ``a`` are computed the first time ``a`` is asked
+        for (one Dijkstra, O(E log V)) and cached: a day asks from the
+        locations its robots move from, not from every room, so a big floor
+        no longer costs a Dijkstra from each of its locations up front.
+        O(1) after that.  (With the standard library: see ``corridors``.)
         """
-        table = self._all_pairs()
-        for loc in (a, b):
-            if loc not in table:
-                raise KeyError(f"unknown location {loc!r}")
-        return table[a].get(b, math.inf)
+        graph, rows = self._shortest_rows()
+        row = rows.get(a)
+        if row is None:
+            row = rows[a] = shortest_from(graph, a)  # KeyError for an unknown a
+        if b not in graph:
+            raise KeyError(f"unknown location {b!r}")
+        return row.get(b, math.inf)
 
     def corridor_graph(self) -> nx.Graph:
         """A fresh undirected networkx graph of the corridors (edge attribute ``meters``)."""
@@ -219,10 +224,11 @@ class Scenario:
         result: dict[str, Any] = self._cache[key]
         return result
 
-    def _all_pairs(self) -> dict[str, dict[str, float]]:
-        if "apsp" not in self._cache:
-            self._cache["apsp"] = all_pairs(adjacency(self.locations, self.distances))
-        result: dict[str, dict[str, float]] = self._cache["apsp"]
+    def _shortest_rows(self) -> tuple[Adjacency, dict[str, dict[str, float]]]:
+        """The corridor graph and the distance rows computed so far (by source). O(1)."""
+        if "rows" not in self._cache:
+            self._cache["rows"] = (adjacency(self.locations, self.distances), {})
+        result: tuple[Adjacency, dict[str, dict[str, float]]] = self._cache["rows"]
         return result
 
 
