@@ -23,13 +23,23 @@ from hypothesis import strategies as st
 from test_engine_properties import problems
 
 import timelines.search
+from timelines import resolvers
 from domain.generate import generate
 from domain.planning.defaults import DAY_FLAW_ORDER
 from domain.planning.model import build
 from domain.scenario import parse_scenario
 from timelines import RESOLVER_ORDERS, Problem, Solver, resolve, solve
 from timelines.heuristics import ORDER_FLOORS, ORDER_KEYS, ordered_goal_resolvers
-from timelines.resolvers import Drop, Place, Resolver, goal_resolvers
+from timelines.resolvers import (
+    Drop,
+    Place,
+    Resolver,
+    Source,
+    SourceGroup,
+    goal_resolvers,
+    spent_order,
+    spent_share,
+)
 from timelines.search import Knobs, _Run
 
 PAPER = Path(__file__).resolve().parents[1] / "examples" / "paper-day.json"
@@ -112,3 +122,63 @@ def test_lazy_order_is_the_eager_order_weighing_preferred_relations(
     result = run.result(0.0)
     assert result.solution is not None
     assert checked.nodes > 20
+
+
+
+def _count_sources(monkeypatch: pytest.MonkeyPatch) -> dict[str, int]:
+    """Count the sources the merge makes (asserting each pool's order by spent
+    share, ties in pool order) and those the eager enumeration makes."""
+    made = {"lazy": 0, "eager": 0}
+    members, entries = SourceGroup.members, resolvers.goal_entries
+
+    def counted_members(group: SourceGroup, db: Any, skip: Any) -> Any:
+        pool = group.option.timelines
+        shares = [spent_share(db, db.timelines[name]) for name in pool]
+        assert spent_order(db, pool) == sorted(range(len(pool)), key=lambda k: (shares[k], k))
+        for got in members(group, db, skip):
+            made["lazy"] += 1
+            yield got
+
+    def counted_entries(db: Any, og: Any) -> Any:
+        for e in entries(db, og):
+            made["eager"] += isinstance(e, Source)
+            yield e
+
+    monkeypatch.setattr(SourceGroup, "members", counted_members)
+    monkeypatch.setattr(resolvers, "goal_entries", counted_entries)
+    return made
+
+
+def _solve_s100() -> None:
+    problem = build(parse_scenario(generate("s100", 1))).problem
+    result = solve(problem, flaw_order=DAY_FLAW_ORDER, resolver_order="balance", time_limit=60)
+    assert result.solution is not None
+
+
+def test_a_fleet_goal_is_merged_in_spent_order(
+    checked: Checked, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    """An s100 day (ten robots, every request open to the whole fleet): each
+    pool's sources enter the merge by spent battery share, and the lazy order
+    is still the eager one at every goal node."""
+    made = _count_sources(monkeypatch)
+    _solve_s100()
+    assert checked.nodes > 200 and made["lazy"] > 0
+
+
+
+def test_a_fleet_goal_makes_few_sources(monkeypatch: pytest.MonkeyPatch) -> None:
+    """Unchecked (the search takes only the resolvers it tries), the merge
+    makes fewer sources than the eager enumeration would at the same nodes
+    (one per option variant, robot and lane): 55 % of them on this day with
+    ten robots (30 % at s400, forty robots)."""
+    made = _count_sources(monkeypatch)
+    real = timelines.search.ordered_goal_resolvers
+
+    def counting(db: Any, flaw: Any, order: str, hints: Any) -> Any:
+        sum(1 for _ in resolvers.goal_entries(db, flaw.open))  # counted as eager
+        return real(db, flaw, order, hints)
+
+    monkeypatch.setattr(timelines.search, "ordered_goal_resolvers", counting)
+    _solve_s100()
+    assert 0 < made["lazy"] < 0.6 * made["eager"]

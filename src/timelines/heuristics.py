@@ -32,6 +32,7 @@ from .resolvers import (
     Produce,
     Resolver,
     Source,
+    SourceGroup,
     Stop,
     Take,
     drop_of,
@@ -40,6 +41,7 @@ from .resolvers import (
     hinted_sources,
     rough_floor,
     source_floor,
+    source_groups,
     taken_key,
 )
 
@@ -242,6 +244,10 @@ ORDER_KEYS: dict[str, Callable[[Hints | None], Key]] = {
 #: lazily, best first (:func:`ordered_goal_resolvers`).  A prefix sorts before
 #: every key that extends it: ``least-travel`` (whose detours have no cheap
 #: floor) thus expands every source of a hint rank before it yields one.
+#: Given a source's option, variant and hint rank, a floor never falls as the
+#: source's ``load`` rises with ``est`` fixed (its rough floor's timeline
+#: spent share, :func:`rough_floor`): a pool's sources enter the merge in that
+#: order (:func:`_merge_groups`).
 Floor = Callable[[Source, int], tuple[Any, ...]]
 ORDER_FLOORS: dict[str, Floor] = {
     "earliest-finish": lambda s, hr: (False, hr, (0, 0.0), s.est + s.option.duration[0]),
@@ -288,7 +294,11 @@ def ordered_goal_resolvers(
     source is expanded (its positions scanned) only once no placement found so
     far sorts before its floor.  The first placement tried almost always fits,
     so a goal costs its floors and a lane or two, not every lane of every
-    option.  A goal whose hint names its placement (option, timeline, lane)
+    option.  The sources of one option variant over a pool enter the merge
+    by their timelines' spent shares (:class:`SourceGroup`), so a goal open
+    to a fleet makes and bounds the sources of the few timelines that may
+    beat the placements found, not one per timeline.  A goal whose hint names
+    its placement (option, timeline, lane)
     first reads that source alone, and the others only if those placements
     all fail.  The Drop of an optional goal comes last, once every source is
     expanded (its reasons are all of theirs).
@@ -305,11 +315,9 @@ def ordered_goal_resolvers(
         oi, timeline, lane, _start = hint
         first = hinted_sources(db, og, oi, timeline, lane)
         yield from _merge(db, og, first, key, floor, hint, fitted)
-    entries = list(goal_entries(db, og))
-    rest = [e for e in entries if isinstance(e, Source) and e.key not in fitted]
-    yield from _merge(db, og, rest, key, floor, hint, fitted)
+    yield from _merge_groups(db, og, source_groups(db, og), key, floor, hint, fitted)
     if og.goal.optional:
-        yield drop_of(og, entries, fitted)
+        yield drop_of(og, list(goal_entries(db, og)), fitted)
 
 
 def _merge(
@@ -350,6 +358,86 @@ def _merge(
             fitted[src.key] = bool(places)
             for k, p in enumerate(places):
                 heapq.heappush(waiting, (key(p), i, k, p))
+        if not waiting:
+            return
+        yield heapq.heappop(waiting)[3]
+
+
+#: A floor entry of :func:`_merge_groups`: the floor, the source's generation
+#: rank, whether the floor is exact, the source, its group and the run it came in.
+_GroupEntry = tuple[tuple[Any, ...], tuple[int, ...], bool, Source, "_Feed", int]
+
+
+class _Feed:
+    """A :class:`SourceGroup`'s sources entering a merge, in runs of equal rough
+    floors: every source of the latest run pushed is in the heap and every
+    source not pushed yet has a higher rough floor (the floors never fall
+    along a group, see :data:`ORDER_FLOORS`), so the heap's top is the least
+    floor of all sources not expanded."""
+
+    __slots__ = ("members", "peek", "run")
+
+    def __init__(self, members: Iterator[tuple[tuple[int, int, int, int], Source]]):
+        self.members = members
+        self.peek: tuple[tuple[Any, ...], tuple[int, ...], Source] | None = None
+        self.run = 0
+
+    def push_run(self, heap: list[_GroupEntry], floor: Floor, db: PlanDB, hint: Any) -> None:
+        """Push the next run of sources of equal rough floor (none left: nothing).
+        O(run x log heap), and one source read ahead."""
+        self.run += 1
+        first = self.peek if self.peek is not None else self._next(floor, db, hint)
+        self.peek = None
+        while first is not None:
+            f, rank, src = first
+            heapq.heappush(heap, (f, rank, False, src, self, self.run))
+            nxt = self._next(floor, db, hint)
+            if nxt is not None and nxt[0] != f:
+                self.peek = nxt
+                return
+            first = nxt
+
+    def _next(
+        self, floor: Floor, db: PlanDB, hint: Any
+    ) -> tuple[tuple[Any, ...], tuple[int, ...], Source] | None:
+        got = next(self.members, None)
+        if got is None:
+            return None
+        rank, src = got
+        return floor(rough_floor(db, src), _source_hint_rank(src, hint)), rank, src
+
+
+def _merge_groups(
+    db: PlanDB,
+    og: OpenGoal,
+    groups: list[SourceGroup],
+    key: Key,
+    floor: Floor,
+    hint: Any,
+    fitted: dict[tuple[int, str, int, int], bool],
+) -> Iterator[Place]:
+    """:func:`_merge` over the sources of ``groups`` not in ``fitted``, the same
+    sequence, but a group's sources are made and bounded only as the merge
+    reaches their rough floors (:class:`_Feed`): O(groups + sources read) per
+    goal, not O(options x pool x lanes), plus the pool's spent order
+    (:func:`~timelines.resolvers.spent_order`, kept per stamps)."""
+    heap: list[_GroupEntry] = []
+    for g in groups:
+        _Feed(g.members(db, fitted)).push_run(heap, floor, db, hint)
+    waiting: list[tuple[tuple[Any, ...], tuple[int, ...], int, Place]] = []
+    while True:
+        while heap and (not waiting or heap[0][:2] < waiting[0][:2]):
+            _f, rank, exact, src, feed, run = heapq.heappop(heap)
+            if not exact:
+                if run == feed.run:  # the latest run is being read: the next one enters
+                    feed.push_run(heap, floor, db, hint)
+                f = floor(source_floor(db, src), _source_hint_rank(src, hint))
+                heapq.heappush(heap, (f, rank, True, src, feed, run))
+                continue
+            places = expand(db, og, src)
+            fitted[src.key] = bool(places)
+            for k, p in enumerate(places):
+                heapq.heappush(waiting, (key(p), rank, k, p))
         if not waiting:
             return
         yield heapq.heappop(waiting)[3]

@@ -23,6 +23,7 @@ from bisect import bisect_left
 from collections.abc import Callable, Hashable, Iterator, Mapping
 from dataclasses import dataclass
 from typing import Any
+from weakref import WeakKeyDictionary
 
 from .errors import DoesNotFit
 from .flaws import ChoiceFlaw, Flaw, GoalFlaw, ReservoirFlaw
@@ -379,6 +380,73 @@ def _entries(
     lanes = range(db.timelines[timeline].spec.capacity) if lane is None else (lane,)
     for li in lanes:
         yield Source(oi, opt, timeline, li, unkept, lo_w, hi_w, plain)
+
+
+#: Per plan database: a pool (tuple of timeline names) -> the stamps its order
+#: was read at, and its timelines' indices by spent reservoir share.
+_SPENT_ORDERS: WeakKeyDictionary[PlanDB, dict[tuple[str, ...], tuple[tuple[int, ...], list[int]]]]
+_SPENT_ORDERS = WeakKeyDictionary()
+
+
+def spent_order(db: PlanDB, pool: tuple[str, ...]) -> list[int]:
+    """The indices of ``pool``'s timelines by :func:`spent_share`, ties in pool
+    order (the order of their sources' rough floors, :func:`rough_floor`).
+    Kept per plan database and pool under the timelines' stamps: O(pool) to
+    check, O(pool log pool) when one of them changed."""
+    per_db = _SPENT_ORDERS.get(db)
+    if per_db is None:
+        per_db = _SPENT_ORDERS[db] = {}
+    states = [db.timelines[name] for name in pool]
+    stamps = tuple(tl.stamp for tl in states)
+    hit = per_db.get(pool)
+    if hit is not None and hit[0] == stamps:
+        return hit[1]
+    shares = [spent_share(db, tl) for tl in states]
+    order = sorted(range(len(pool)), key=lambda k: (shares[k], k))
+    per_db[pool] = (stamps, order)
+    return order
+
+
+@dataclass(slots=True)
+class SourceGroup:
+    """The sources of one option variant (``unkept``) of a goal over its whole
+    pool: one per timeline and lane, the same window.  Their rough floors
+    (:func:`rough_floor`) differ only by the timeline's spent share, so
+    :meth:`members` gives them in that order (see :func:`spent_order`)."""
+
+    option_index: int
+    option: Option
+    unkept: int
+    plain: bool
+    lo: float
+    hi: float
+
+    def members(
+        self, db: PlanDB, skip: Mapping[tuple[int, str, int, int], bool]
+    ) -> Iterator[tuple[tuple[int, int, int, int], Source]]:
+        """``(generation rank, source)`` of each source not in ``skip``, by
+        spent share of the timeline (ties in pool order), lanes in order; the
+        rank sorts as :func:`goal_entries` generates.  O(1) per source, after
+        the pool's order (:func:`spent_order`)."""
+        pool, oi, unkept = self.option.timelines, self.option_index, self.unkept
+        for k in spent_order(db, pool):
+            name = pool[k]
+            for li in range(db.timelines[name].spec.capacity):
+                src = Source(oi, self.option, name, li, unkept, self.lo, self.hi, self.plain)
+                if src.key not in skip:
+                    yield (oi, k, unkept, li), src
+
+
+def source_groups(db: PlanDB, og: OpenGoal) -> list[SourceGroup]:
+    """What :func:`goal_entries` enumerates, one group per option variant
+    whose window is long enough (the others have no source). O(options x
+    variants): no timeline of a pool is read."""
+    out = []
+    for oi, opt in enumerate(og.goal.options):
+        for unkept, plain, lo_w, hi_w in _variant_windows(db, og, opt):
+            if lo_w + opt.duration[0] <= hi_w:
+                out.append(SourceGroup(oi, opt, unkept, plain, lo_w, hi_w))
+    return out
 
 
 def hinted_sources(db: PlanDB, og: OpenGoal, oi: int, timeline: str, lane: int) -> list[Source]:
