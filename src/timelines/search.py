@@ -561,7 +561,19 @@ class _Run:
 
     # --------------------------------------------------------- the outcome
     def result(self, t0: float) -> Result:
-        """Place the facts and the goals, search, and say how it ended."""
+        """Place the facts and the goals, search, and say how it ended.
+
+        The search stack is emptied after, however the run ended: each frame's
+        resolver generator refers back to the run (a cycle only the cyclic
+        garbage collector would free, walking every candidate and floor the
+        generators hold — planning pauses it), so they go now, by reference
+        counting.  O(stack)."""
+        try:
+            return self._outcome(t0)
+        finally:
+            self.stack.clear()
+
+    def _outcome(self, t0: float) -> Result:
         db, stats = self.db, self.stats
         try:
             for fact in db.problem.facts if self.fresh else ():
