@@ -33,8 +33,9 @@ from __future__ import annotations
 
 import functools
 import math
-from collections.abc import Mapping, Sequence
+from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass, field
+from typing import Any
 
 from timelines import Choose, Goal, Option, Problem, Relate, Reservoir, Transitions, Value
 
@@ -102,21 +103,50 @@ def windows_text(ws: tuple[Window, ...]) -> str:
 
 
 # ---------------------------------------------------------------- timelines
-def _add_robot(
-    p: Problem, s: Scenario, r: Robot, chargers: tuple[str, ...], busy_until: float | None = None
-) -> None:
-    """Robot ``r``'s state variable (moves as transitions, the battery riding on it),
-    its start at the beginning of the day (lasting until ``busy_until`` when an
-    activity is under way) and its goal of docking at the end."""
-    name = robot_timeline(r.id)
+#: Per build: look-ups the robots that move alike share (key -> cached functions).
+Shared = dict[tuple[Any, ...], Any]
+
+
+def _shared(shared: Shared, key: tuple[Any, ...], make: Callable[[], Any]) -> Any:
+    """``shared[key]``, made by ``make()`` the first time: robots of one build
+    with the same speed (and rates) share one cache of travel times and costs,
+    not one each (a fleet would otherwise fill a cache per robot with the
+    same pairs of locations). O(1)."""
+    fn = shared.get(key)
+    if fn is None:
+        fn = shared[key] = make()
+    return fn
+
+
+def _travel_times(s: Scenario, speed: float) -> Callable[[str, str], int | None]:
+    """The travel time (s, rounded up) between two locations at ``speed``
+    (m/min; ``None``: no way), cached."""
 
     @functools.cache
     def travel(a: str, b: str) -> int | None:
         d = s.travel_distance(a, b)
-        return None if d == INF else up(d / r.speed)
+        return None if d == INF else up(d / speed)
 
+    return travel
+
+
+def _add_robot(
+    p: Problem,
+    s: Scenario,
+    r: Robot,
+    chargers: tuple[str, ...],
+    busy_until: float | None = None,
+    shared: Shared | None = None,
+) -> None:
+    """Robot ``r``'s state variable (moves as transitions, the battery riding on it),
+    its start at the beginning of the day (lasting until ``busy_until`` when an
+    activity is under way) and its goal of docking at the end.  ``shared``:
+    the build's look-ups robots that move alike share (:func:`_shared`)."""
+    name = robot_timeline(r.id)
+    shared = {} if shared is None else shared
+    travel = _shared(shared, ("travel", r.speed), lambda: _travel_times(s, r.speed))
     transitions = Transitions(travel, lambda a, b: Value.of("move", frm=a, to=b))
-    battery = _battery(s, r, chargers)
+    battery = _battery(s, r, chargers, shared)
     p.state_variable(name, initial_state=r.location, transitions=transitions, reservoir=battery)
     h0, h1 = up(s.horizon.start), down(s.horizon.end)
     free = h0 if busy_until is None else min(h1, max(h0, up(snap(busy_until))))
@@ -129,9 +159,29 @@ def _add_robot(
     p.goal(Goal(f"dock:{r.id}", docks))
 
 
-def _battery(s: Scenario, r: Robot, chargers: tuple[str, ...]) -> Reservoir:
+def _move_costs(
+    s: Scenario, speed: float, rates: Mapping[str, float], chargers: tuple[str, ...]
+) -> tuple[Callable[[str, str], float], Callable[[str], float]]:
+    """A move's battery cost between two locations, and the reserve a location
+    needs to reach a charger, at ``speed`` and ``rates["move"]``; cached."""
+
+    @functools.cache
+    def move_cost(a: str, b: str) -> float:
+        return -s.travel_distance(a, b) / speed * rates["move"]
+
+    @functools.cache
+    def reserve(loc: str) -> float:
+        return min(s.travel_distance(loc, c) for c in chargers) / speed * rates["move"]
+
+    return move_cost, reserve
+
+
+def _battery(
+    s: Scenario, r: Robot, chargers: tuple[str, ...], shared: Shared | None = None
+) -> Reservoir:
     """Robot ``r``'s battery: every activity consumes at its rate, a move by its
-    distance, a recharge produces; after each step the robot can reach a charger."""
+    distance, a recharge produces; after each step the robot can reach a charger.
+    The move costs are shared with the robots of the build alike (``shared``)."""
     rates = r.consumption
 
     def usage(value: Value, seconds: int) -> float:
@@ -140,14 +190,9 @@ def _battery(s: Scenario, r: Robot, chargers: tuple[str, ...]) -> Reservoir:
         rate = rates.get(value.name)
         return -rate * seconds / 60 if rate else 0.0
 
-    @functools.cache
-    def move_cost(a: str, b: str) -> float:
-        return -s.travel_distance(a, b) / r.speed * rates["move"]
-
-    @functools.cache
-    def reserve(loc: str) -> float:
-        return min(s.travel_distance(loc, c) for c in chargers) / r.speed * rates["move"]
-
+    shared = {} if shared is None else shared
+    key = ("move", r.speed, rates.get("move"), chargers)
+    move_cost, reserve = _shared(shared, key, lambda: _move_costs(s, r.speed, rates, chargers))
     return Reservoir(
         r.battery,
         r.battery_min,
@@ -460,9 +505,10 @@ def _build(
     model = DayModel(s, p, charger_locations=chargers, state=state)
     for st in s.stations:
         p.resource(station_timeline(st.id))
+    shared: Shared = {}
     for r in s.robots:
         now = None if state is None else state.robots[r.id]
-        _add_robot(p, s, r, chargers, None if now is None else now.busy_until)
+        _add_robot(p, s, r, chargers, None if now is None else now.busy_until, shared)
     if state is not None:
         model.out = out_robots(_without_blocked(scenario, state), state)
         _add_stations_busy(p, scenario, s, state, model.out)
