@@ -574,6 +574,7 @@ class _Run:
             self.stack.clear()
 
     def _outcome(self, t0: float) -> Result:
+        """:meth:`result`, the stack left as the search left it. O(search)."""
         db, stats = self.db, self.stats
         try:
             for fact in db.problem.facts if self.fresh else ():
