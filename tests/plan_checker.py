@@ -69,9 +69,24 @@ class _Tok:
 
     @staticmethod
     def of(t: Any) -> _Tok:
-        return _Tok(t.name, t.timeline, t.value, t.state, t.start, t.end, t.earliest_start,
-                    t.latest_start, t.latest_end, t.fixed, t.goal, t.transition, t.frm, t.to,
-                    t.level_before, t.level_after)
+        return _Tok(
+            t.name,
+            t.timeline,
+            t.value,
+            t.state,
+            t.start,
+            t.end,
+            t.earliest_start,
+            t.latest_start,
+            t.latest_end,
+            t.fixed,
+            t.goal,
+            t.transition,
+            t.frm,
+            t.to,
+            t.level_before,
+            t.level_after,
+        )
 
     def label(self) -> str:
         return f"{self.name!r} [{_n(self.start)}, {_n(self.end)}] on {self.timeline}"
@@ -177,8 +192,10 @@ class _Checker:
             if t.start < h0 or t.end > h1:
                 self.err(f"token {t.label()} leaves the horizon [{h0}, {h1}]")
             if not t.earliest_start <= t.start <= t.latest_start:
-                self.err(f"token {t.label()}: start outside its dispatch window "
-                         f"[{_n(t.earliest_start)}, {_n(t.latest_start)}]")
+                self.err(
+                    f"token {t.label()}: start outside its dispatch window "
+                    f"[{_n(t.earliest_start)}, {_n(t.latest_start)}]"
+                )
             if t.end > t.latest_end:
                 self.err(f"token {t.label()}: end after its latest end {_n(t.latest_end)}")
 
@@ -200,8 +217,10 @@ class _Checker:
             active.append(t)
             if len(active) > spec.capacity:
                 who = ", ".join(a.label() for a in active)
-                self.err(f"timeline {spec.name!r} (capacity {spec.capacity}) holds "
-                         f"{len(active)} tokens at time {_n(time)}: {who}")
+                self.err(
+                    f"timeline {spec.name!r} (capacity {spec.capacity}) holds "
+                    f"{len(active)} tokens at time {_n(time)}: {who}"
+                )
 
     # ---------------------------------------------------------------- states
     def check_states(self, spec: TimelineSpec, toks: Sequence[_Tok]) -> None:
@@ -214,25 +233,34 @@ class _Checker:
                 if t.frm == t.to:
                     self.err(f"transition {t.label()} does not change state ({t.frm!r})")
                 if state is not None and t.frm != state:
-                    self.err(f"transition {t.label()} leaves state {t.frm!r} but "
-                             f"{spec.name!r} is in state {state!r}")
+                    self.err(
+                        f"transition {t.label()} leaves state {t.frm!r} but "
+                        f"{spec.name!r} is in state {state!r}"
+                    )
                 if t.state is not None and t.state != t.to:
-                    self.err(f"transition {t.label()} reports state {t.state!r} "
-                             f"but goes to {t.to!r}")
+                    self.err(
+                        f"transition {t.label()} reports state {t.state!r} but goes to {t.to!r}"
+                    )
                 if t.value != trans.value(t.frm, t.to):
-                    self.err(f"transition {t.label()} has value {t.value}, Transitions.value "
-                             f"gives {trans.value(t.frm, t.to)}")
+                    self.err(
+                        f"transition {t.label()} has value {t.value}, Transitions.value "
+                        f"gives {trans.value(t.frm, t.to)}"
+                    )
                 need = trans.duration(t.frm, t.to)
                 if need is None:
                     self.err(f"transition {t.label()}: {t.frm!r} -> {t.to!r} is not allowed")
                 elif t.end - t.start < need:
-                    self.err(f"transition {t.label()} lasts {_n(t.end - t.start)}, "
-                             f"less than the {need} that {t.frm!r} -> {t.to!r} needs")
+                    self.err(
+                        f"transition {t.label()} lasts {_n(t.end - t.start)}, "
+                        f"less than the {need} that {t.frm!r} -> {t.to!r} needs"
+                    )
                 state = t.to
             elif t.state is not None:
                 if state is not None and t.state != state:
-                    self.err(f"token {t.label()} needs state {t.state!r} but {spec.name!r} "
-                             f"is in state {state!r} (no transition before it)")
+                    self.err(
+                        f"token {t.label()} needs state {t.state!r} but {spec.name!r} "
+                        f"is in state {state!r} (no transition before it)"
+                    )
                 state = t.state
 
     # ------------------------------------------------------------- reservoir
@@ -253,19 +281,27 @@ class _Checker:
                 delta = res.usage(t.value, int(t.end - t.start))
             level = min(res.hi, level + delta) if delta > 0 else level + delta
             if level < res.lo - EPS:
-                self.err(f"reservoir of {spec.name!r}: level {level:g} after {t.label()} "
-                         f"is below the minimum {res.lo:g}")
+                self.err(
+                    f"reservoir of {spec.name!r}: level {level:g} after {t.label()} "
+                    f"is below the minimum {res.lo:g}"
+                )
             elif delta < 0:
                 need = res.lo + res.reserve(state)
                 if level < need - EPS:
-                    self.err(f"reservoir of {spec.name!r}: level {level:g} after {t.label()} "
-                             f"is below {need:g} (minimum plus reserve of state {state!r})")
+                    self.err(
+                        f"reservoir of {spec.name!r}: level {level:g} after {t.label()} "
+                        f"is below {need:g} (minimum plus reserve of state {state!r})"
+                    )
             if t.level_before is not None and abs(t.level_before - before) > EPS:
-                self.err(f"reservoir of {spec.name!r}: plan says level {t.level_before:g} "
-                         f"before {t.label()}, recomputed {before:g}")
+                self.err(
+                    f"reservoir of {spec.name!r}: plan says level {t.level_before:g} "
+                    f"before {t.label()}, recomputed {before:g}"
+                )
             if t.level_after is not None and abs(t.level_after - level) > EPS:
-                self.err(f"reservoir of {spec.name!r}: plan says level {t.level_after:g} "
-                         f"after {t.label()}, recomputed {level:g}")
+                self.err(
+                    f"reservoir of {spec.name!r}: plan says level {t.level_after:g} "
+                    f"after {t.label()}, recomputed {level:g}"
+                )
 
     # ----------------------------------------------------------------- facts
     def check_facts(self) -> None:
@@ -278,8 +314,10 @@ class _Checker:
             self.facts[f.name] = idx[0]
             self.claimed.add(idx[0])
             if (t.start, t.end) != (f.start, f.end):
-                self.err(f"fact {f.name!r} is at [{_n(t.start)}, {_n(t.end)}], "
-                         f"should be [{f.start}, {f.end}]")
+                self.err(
+                    f"fact {f.name!r} is at [{_n(t.start)}, {_n(t.end)}], "
+                    f"should be [{f.start}, {f.end}]"
+                )
             if t.value != f.value:
                 self.err(f"fact {f.name!r} has value {t.value}, should be {f.value}")
             if f.state is not None and t.state != f.state:
@@ -336,8 +374,9 @@ class _Checker:
         assert best is not None
         return best
 
-    def match_option(self, goal: Goal, opt: Option, tok: _Tok, master: _Tok | None,
-                     claims: set[int]) -> tuple[list[str], set[int]]:
+    def match_option(
+        self, goal: Goal, opt: Option, tok: _Tok, master: _Tok | None, claims: set[int]
+    ) -> tuple[list[str], set[int]]:
         """Complaints if ``tok`` does not realise ``goal`` as ``opt``."""
         errs: list[str] = []
         label = f" {opt.label}" if opt.label else ""
@@ -392,12 +431,20 @@ class _Checker:
                 return [f"{where}: relation target goal {rel.target!r} has {len(toks)} tokens"]
             target = self.all[toks[0]]
         else:
-            return [(f"{where}: relation target {rel.target!r} is neither a fact nor a goal "
-                     "in the plan")]
+            return [
+                (
+                    f"{where}: relation target {rel.target!r} is neither a fact nor a goal "
+                    "in the plan"
+                )
+            ]
         if relation_holds(rel.kind, tok, target, rel.lo, rel.hi):
             return []
-        return [(f"{where}: {tok.label()} {rel.kind} {target.label()} (gap in "
-                 f"[{rel.lo}, {_n(rel.hi)}]) does not hold")]
+        return [
+            (
+                f"{where}: {tok.label()} {rel.kind} {target.label()} (gap in "
+                f"[{rel.lo}, {_n(rel.hi)}]) does not hold"
+            )
+        ]
 
     def check_choice(self, opt: Option, tok: _Tok) -> tuple[list[str], set[int]]:
         """Between ``min`` and ``max`` candidates have all their goals placed."""
@@ -423,18 +470,22 @@ class _Checker:
                     else:
                         missing.append(g.name)
                 if got and missing:
-                    errs.append(f"choice {ch.name!r}: candidate {label!r} placed partially "
-                                f"(has {got}, lacks {missing})")
+                    errs.append(
+                        f"choice {ch.name!r}: candidate {label!r} placed partially "
+                        f"(has {got}, lacks {missing})"
+                    )
                 if got:
                     taken += 1
-                    errs.extend(f"choice {ch.name!r}, candidate {label!r}: {m}"
-                                for m in bundle_errs)
+                    errs.extend(
+                        f"choice {ch.name!r}, candidate {label!r}: {m}" for m in bundle_errs
+                    )
                     claims |= bundle_claims
         finally:
             self.claimed = saved
         if not ch.min <= taken <= ch.max:
-            errs.append(f"choice {ch.name!r}: {taken} candidates placed, "
-                        f"need between {ch.min} and {ch.max}")
+            errs.append(
+                f"choice {ch.name!r}: {taken} candidates placed, need between {ch.min} and {ch.max}"
+            )
         return errs, claims
 
     # ------------------------------------------------------------- producers
@@ -450,13 +501,18 @@ class _Checker:
                     continue
                 best: list[str] | None = None
                 for template in res.producers:
-                    if template.value != t.value or (template.state is not None
-                                                     and template.state != t.state):
+                    if template.value != t.value or (
+                        template.state is not None and template.state != t.state
+                    ):
                         continue
                     # each refill's subgoals are named "{refill name}/{subgoal name}"
-                    opt = dataclasses.replace(template, subgoals=tuple(
-                        dataclasses.replace(sub, name=f"{t.name}/{sub.name}")
-                        for sub in template.subgoals))
+                    opt = dataclasses.replace(
+                        template,
+                        subgoals=tuple(
+                            dataclasses.replace(sub, name=f"{t.name}/{sub.name}")
+                            for sub in template.subgoals
+                        ),
+                    )
                     errs, claims = self.match_option(Goal(t.name, (opt,)), opt, t, None, {i})
                     if not errs:
                         self.claimed |= claims
@@ -471,8 +527,10 @@ class _Checker:
     def check_unexplained(self) -> None:
         for i, t in enumerate(self.all):
             if not t.transition and i not in self.claimed:
-                self.err(f"token {t.label()} is neither a fact, a goal, a transition nor a "
-                         "producer (or it repeats a goal already placed)")
+                self.err(
+                    f"token {t.label()} is neither a fact, a goal, a transition nor a "
+                    "producer (or it repeats a goal already placed)"
+                )
 
 
 def check_solution(problem: Problem, solution: Any) -> list[str]:

@@ -45,7 +45,9 @@ def plan_of(data: dict[str, Any], **kw: Any) -> DayPlan:
 
 
 def requests_of(data: dict[str, Any]) -> list[str]:
-    return [t["id"] for t in data.get("telepresence", [])] + [g["id"] for g in data.get("bingo", [])]
+    return [t["id"] for t in data.get("telepresence", [])] + [
+        g["id"] for g in data.get("bingo", [])
+    ]
 
 
 def served_of(plan: dict[str, Any]) -> set[str]:
@@ -57,15 +59,22 @@ def minutes(value: Any) -> float:
     return parse_time(value, "") if isinstance(value, str) else float(value)
 
 
-def make_away(data: dict[str, Any], uid: str, start: float, end: float,
-              activity: str = "hospital_visit") -> None:
+def make_away(
+    data: dict[str, Any], uid: str, start: float, end: float, activity: str = "hospital_visit"
+) -> None:
     """Put ``uid`` off the floor (non-interruptible, location null) over [start, end],
     dropping their entries that overlap it."""
     user = next(u for u in data["users"] if u["id"] == uid)
-    kept = [e for e in user["schedule"]
-            if minutes(e["end"]) <= start or minutes(e["start"]) >= end]
-    kept.append({"start": format_time(start), "end": format_time(end), "activity": activity,
-                 "location": None, "interruptible": False})
+    kept = [e for e in user["schedule"] if minutes(e["end"]) <= start or minutes(e["start"]) >= end]
+    kept.append(
+        {
+            "start": format_time(start),
+            "end": format_time(end),
+            "activity": activity,
+            "location": None,
+            "interruptible": False,
+        }
+    )
     user["schedule"] = sorted(kept, key=lambda e: minutes(e["start"]))
 
 
@@ -110,7 +119,8 @@ def test_paper_day_counts(paper: dict[str, Any], paper_plan: DayPlan) -> None:
     games = {g["id"]: g for g in plan["games"]}
     # one reminder per (game, player), each over before its game starts
     assert sorted((a["game"], a["user"]) for a in reminders) == sorted(
-        (g["id"], u) for g in plan["games"] for u in g["participants"])
+        (g["id"], u) for g in plan["games"] for u in g["participants"]
+    )
     for a in reminders:
         assert a["end"] <= games[a["game"]]["start"] + 1e-9, a
 
@@ -122,7 +132,8 @@ def test_paper_day_activities_carry_the_flexible_window(paper_plan: DayPlan) -> 
 
 # ---------------------------------------------------------------- the command line
 def test_cli_plan_writes_the_plan_and_prints_the_schedule(
-        tmp_path: Path, capsys: pytest.CaptureFixture[str], paper: dict[str, Any]) -> None:
+    tmp_path: Path, capsys: pytest.CaptureFixture[str], paper: dict[str, Any]
+) -> None:
     out = tmp_path / "plan.json"
     assert main(["plan", str(PAPER), "-o", str(out)]) == 0
     text = capsys.readouterr().out
@@ -138,7 +149,8 @@ def test_cli_plan_writes_the_plan_and_prints_the_schedule(
 
 
 def test_cli_validate_accepts_the_plan_and_rejects_a_broken_copy(
-        tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
     out = tmp_path / "plan.json"
     assert main(["plan", str(PAPER), "-o", str(out)]) == 0
     capsys.readouterr()
@@ -170,7 +182,8 @@ def test_cli_generate_then_plan(tmp_path: Path, capsys: pytest.CaptureFixture[st
 
 
 def test_cli_bad_gantt_suffix_is_an_input_error(
-        tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
     out = tmp_path / "plan.json"
     gantt = tmp_path / "x.txt"
     assert main(["plan", str(PAPER), "-o", str(out), "--gantt", str(gantt)]) == 2
@@ -188,7 +201,8 @@ def test_bad_corpus_is_not_empty() -> None:
 
 @pytest.mark.parametrize("bad", BAD, ids=[p.name for p in BAD])
 def test_cli_rejects_malformed_scenario(
-        bad: Path, tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    bad: Path, tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
     out = tmp_path / "plan.json"
     assert main(["plan", str(bad), "-o", str(out)]) == 2
     captured = capsys.readouterr()
@@ -216,7 +230,8 @@ def _away_cases() -> list[tuple[str, str]]:
 
 @pytest.mark.parametrize("day,session", _away_cases())
 def test_resident_away_for_the_whole_window(
-        day: str, session: str, tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    day: str, session: str, tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
     data = load(TINY if day == "tiny" else PAPER)
     tp = next(t for t in data["telepresence"] if t["id"] == session)
     windows = tp.get("windows") or [data["horizon"]]
@@ -243,14 +258,15 @@ def _short_of_players(day: str) -> tuple[dict[str, Any], str]:
     start = min(minutes(w["start"]) for w in windows)
     end = max(minutes(w["end"]) for w in windows)
     # keep min_participants - 1 of the interested free, send the others out
-    for uid in game["interested"][game["min_participants"] - 1:]:
+    for uid in game["interested"][game["min_participants"] - 1 :]:
         make_away(data, uid, start, end, activity="outing")
     return data, game["id"]
 
 
 @pytest.mark.parametrize("day", ["tiny", "paper"])
-def test_game_without_enough_free_players(day: str, tmp_path: Path,
-                                          capsys: pytest.CaptureFixture[str]) -> None:
+def test_game_without_enough_free_players(
+    day: str, tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
     data, gid = _short_of_players(day)
     plan = plan_of(data).plan
     game = next(g for g in data["bingo"] if g["id"] == gid)

@@ -35,8 +35,9 @@ SPEED = 12.0
 ROOMS = ("room_1", "room_2", "room_3")
 CONSUMPTION = {"move": 0.04, "telepresence": 0.1, "bingo": 0.1, "remind": 0.1}
 
-SETTINGS = settings(max_examples=60, deadline=None, derandomize=True,
-                    suppress_health_check=[HealthCheck.too_slow])
+SETTINGS = settings(
+    max_examples=60, deadline=None, derandomize=True, suppress_health_check=[HealthCheck.too_slow]
+)
 
 
 def hhmm(minutes: int) -> str:
@@ -52,8 +53,13 @@ def floors(draw: st.DrawFn) -> tuple[list[str], list[dict[str, Any]]]:
     """Charging room and common room as hubs, a games room, three private rooms in a
     row (room_1 joined to the common room, sometimes room_3 to the charging room)."""
     length = st.integers(3, 40)
-    edges = [("charging_room", "common_room"), ("common_room", "games_room"),
-             ("common_room", "room_1"), ("room_1", "room_2"), ("room_2", "room_3")]
+    edges = [
+        ("charging_room", "common_room"),
+        ("common_room", "games_room"),
+        ("common_room", "room_1"),
+        ("room_1", "room_2"),
+        ("room_2", "room_3"),
+    ]
     if draw(st.booleans()):
         edges.append(("room_3", "charging_room"))
     if draw(st.booleans()):
@@ -70,8 +76,15 @@ def schedules(draw: st.DrawFn, room: str) -> list[dict[str, Any]]:
     entries = []
     for a, b in zip(cuts[::2], cuts[1::2]):
         location = draw(st.sampled_from([None, room, "common_room", "games_room"]))
-        entries.append({"start": hhmm(a), "end": hhmm(b), "activity": "appointment",
-                        "location": location, "interruptible": draw(st.booleans())})
+        entries.append(
+            {
+                "start": hhmm(a),
+                "end": hhmm(b),
+                "activity": "appointment",
+                "location": location,
+                "interruptible": draw(st.booleans()),
+            }
+        )
     return entries
 
 
@@ -86,14 +99,22 @@ def windows(draw: st.DrawFn) -> list[dict[str, str]]:
 
 
 def robot(rid: str, battery: float, battery_max: float) -> dict[str, Any]:
-    return {"id": rid, "location": "charging_room", "battery": battery, "battery_min": 0,
-            "battery_max": battery_max, "speed": SPEED, "recharge_rate": 0.5,
-            "consumption": dict(CONSUMPTION)}
+    return {
+        "id": rid,
+        "location": "charging_room",
+        "battery": battery,
+        "battery_min": 0,
+        "battery_max": battery_max,
+        "speed": SPEED,
+        "recharge_rate": 0.5,
+        "consumption": dict(CONSUMPTION),
+    }
 
 
 @st.composite
-def tiny_days(draw: st.DrawFn, games: bool = True, one_robot: bool = False,
-              big_battery: bool = False) -> dict[str, Any]:
+def tiny_days(
+    draw: st.DrawFn, games: bool = True, one_robot: bool = False, big_battery: bool = False
+) -> dict[str, Any]:
     locations, distances = draw(floors())
     n_users = draw(st.integers(2, 3))
     users = []
@@ -108,27 +129,57 @@ def tiny_days(draw: st.DrawFn, games: bool = True, one_robot: bool = False,
             robots.append(robot("AB"[i], 1000.0, 1000.0))
         else:
             robots.append(robot("AB"[i], float(draw(st.integers(2, 20))), 20.0))
-    stations = [{"id": f"cs{i + 1}", "location": "charging_room"}
-                for i in range(draw(st.integers(1, 2)))]
+    stations = [
+        {"id": f"cs{i + 1}", "location": "charging_room"} for i in range(draw(st.integers(1, 2)))
+    ]
     n_sessions = draw(st.integers(1, 3)) if one_robot else draw(st.integers(1, 2))
-    sessions = [{"id": f"s{i + 1}", "user": draw(st.sampled_from(uids)),
-                 "duration": draw(st.sampled_from([10, 15, 30, 45])),
-                 "windows": draw(windows())} for i in range(n_sessions)]
+    sessions = [
+        {
+            "id": f"s{i + 1}",
+            "user": draw(st.sampled_from(uids)),
+            "duration": draw(st.sampled_from([10, 15, 30, 45])),
+            "windows": draw(windows()),
+        }
+        for i in range(n_sessions)
+    ]
     bingo = []
     if games and draw(st.booleans()):
         interested = draw(st.lists(st.sampled_from(uids), min_size=2, max_size=3, unique=True))
-        bingo.append({"id": "g1", "duration": draw(st.sampled_from([30, 45, 60])),
-                      "reminder_duration": 2, "interested": interested,
-                      "min_participants": 2, "max_participants": 2, "windows": draw(windows())})
+        bingo.append(
+            {
+                "id": "g1",
+                "duration": draw(st.sampled_from([30, 45, 60])),
+                "reminder_duration": 2,
+                "interested": interested,
+                "min_participants": 2,
+                "max_participants": 2,
+                "windows": draw(windows()),
+            }
+        )
     rooms = []
     if draw(st.booleans()):
         a = draw(grid_times.filter(lambda t: t < H1))
-        rooms.append({"id": "games_room", "unavailable": [
-            {"start": hhmm(a), "end": hhmm(min(H1, a + 60)), "reason": "cleaning"}]})
-    return {"name": "tiny", "horizon": {"start": hhmm(H0), "end": hhmm(H1)},
-            "locations": locations, "games_room": "games_room", "distances": distances,
-            "charging_stations": stations, "robots": robots, "users": users, "rooms": rooms,
-            "telepresence": sessions, "bingo": bingo}
+        rooms.append(
+            {
+                "id": "games_room",
+                "unavailable": [
+                    {"start": hhmm(a), "end": hhmm(min(H1, a + 60)), "reason": "cleaning"}
+                ],
+            }
+        )
+    return {
+        "name": "tiny",
+        "horizon": {"start": hhmm(H0), "end": hhmm(H1)},
+        "locations": locations,
+        "games_room": "games_room",
+        "distances": distances,
+        "charging_stations": stations,
+        "robots": robots,
+        "users": users,
+        "rooms": rooms,
+        "telepresence": sessions,
+        "bingo": bingo,
+    }
 
 
 # ---------------------------------------------------------------- property 1
@@ -203,10 +254,15 @@ def in_room_intervals(user: dict[str, Any]) -> list[tuple[int, int]]:
 def slots(data: dict[str, Any], session: dict[str, Any]) -> list[tuple[int, int]]:
     """Seconds intervals where ``session`` may take place (free in room, inside a window)."""
     user = next(u for u in data["users"] if u["id"] == session["user"])
-    wins = [(60 * minutes_of(w["start"]), 60 * minutes_of(w["end"]))
-            for w in session["windows"]] or [(60 * H0, 60 * H1)]
-    return sorted((max(a, c), min(b, d)) for a, b in in_room_intervals(user)
-                  for c, d in wins if min(b, d) > max(a, c))
+    wins = [
+        (60 * minutes_of(w["start"]), 60 * minutes_of(w["end"])) for w in session["windows"]
+    ] or [(60 * H0, 60 * H1)]
+    return sorted(
+        (max(a, c), min(b, d))
+        for a, b in in_room_intervals(user)
+        for c, d in wins
+        if min(b, d) > max(a, c)
+    )
 
 
 def brute_force_max(data: dict[str, Any]) -> int:
@@ -244,33 +300,48 @@ def served_sessions(plan: dict[str, Any]) -> list[str]:
 
 def one_room_day(sessions: list[dict[str, Any]]) -> dict[str, Any]:
     """One robot in the charging room, one resident in room_1 a minute away."""
-    return {"name": "one-room", "horizon": {"start": hhmm(H0), "end": hhmm(H1)},
-            "locations": ["charging_room", "room_1"],
-            "distances": [{"from": "charging_room", "to": "room_1", "meters": 12}],
-            "charging_stations": [{"id": "cs1", "location": "charging_room"}],
-            "robots": [robot("A", 1000.0, 1000.0)],
-            "users": [{"id": "u1", "room": "room_1", "schedule": []}],
-            "telepresence": sessions}
+    return {
+        "name": "one-room",
+        "horizon": {"start": hhmm(H0), "end": hhmm(H1)},
+        "locations": ["charging_room", "room_1"],
+        "distances": [{"from": "charging_room", "to": "room_1", "meters": 12}],
+        "charging_stations": [{"id": "cs1", "location": "charging_room"}],
+        "robots": [robot("A", 1000.0, 1000.0)],
+        "users": [{"id": "u1", "room": "room_1", "schedule": []}],
+        "telepresence": sessions,
+    }
 
 
 def session(sid: str, duration: int, *spans: tuple[str, str]) -> dict[str, Any]:
-    return {"id": sid, "user": "u1", "duration": duration,
-            "windows": [{"start": a, "end": b} for a, b in spans]}
+    return {
+        "id": sid,
+        "user": "u1",
+        "duration": duration,
+        "windows": [{"start": a, "end": b} for a, b in spans],
+    }
 
 
 # s3 fits only at 08:30-09:00; serving it rules out both s1 (must end by 08:45 and
 # cannot start before 08:01) and s2; serving s1 (08:01-08:31) then s2 (08:31-09:01)
 # serves two.  The planner takes the most constrained request, s3, first.
-ORDER_DAY = one_room_day([session("s1", 30, ("08:00", "08:45")),
-                          session("s2", 30, ("08:30", "09:15")),
-                          session("s3", 30, ("08:30", "09:00"))])
+ORDER_DAY = one_room_day(
+    [
+        session("s1", 30, ("08:00", "08:45")),
+        session("s2", 30, ("08:30", "09:15")),
+        session("s3", 30, ("08:30", "09:00")),
+    ]
+)
 
 # s2 fits only at 08:15-08:30 (its second window leaves no time to get back to
 # the charger by 12:00); s1 can use either of its windows.  The planner commits
 # s1 to its first window (08:15-09:00) and then drops s2, although s2 at
 # 08:15-08:25 and s1 in its second window (08:30-09:15) serves both.
-WINDOW_DAY = one_room_day([session("s1", 45, ("08:15", "09:00"), ("08:30", "09:15")),
-                           session("s2", 10, ("08:15", "08:30"), ("11:50", "12:00"))])
+WINDOW_DAY = one_room_day(
+    [
+        session("s1", 45, ("08:15", "09:00"), ("08:30", "09:15")),
+        session("s2", 10, ("08:15", "08:30"), ("11:50", "12:00")),
+    ]
+)
 
 
 def test_brute_force_on_the_hand_made_days() -> None:

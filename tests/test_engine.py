@@ -59,8 +59,11 @@ def times(res: Result, name: str) -> tuple[float, float]:
     return tok.start, tok.end
 
 
-TRAVEL = {frozenset(("home", "lab")): 4, frozenset(("home", "office")): 7,
-          frozenset(("lab", "office")): 3}
+TRAVEL = {
+    frozenset(("home", "lab")): 4,
+    frozenset(("home", "office")): 7,
+    frozenset(("lab", "office")): 3,
+}
 
 
 def travel(a: str, b: str) -> int:
@@ -68,12 +71,14 @@ def travel(a: str, b: str) -> int:
     return 0 if a == b else TRAVEL[frozenset((a, b))]
 
 
-def robot_problem(horizon: tuple[int, int] = (0, 100),
-                  reservoir: Reservoir | None = None) -> Problem:
+def robot_problem(
+    horizon: tuple[int, int] = (0, 100), reservoir: Reservoir | None = None
+) -> Problem:
     """A state variable 'robot' over home/lab/office, anchored at home by a fact at [0, 1]."""
     p = Problem(horizon)
-    p.state_variable("robot", initial_state="home", transitions=Transitions(travel),
-                     reservoir=reservoir)
+    p.state_variable(
+        "robot", initial_state="home", transitions=Transitions(travel), reservoir=reservoir
+    )
     p.fact("parked", "robot", Value.of("parked"), 0, 1, state="home")
     return p
 
@@ -141,8 +146,9 @@ class TestProblemValidation:
     def test_relation_to_unknown_fact(self) -> None:
         p = Problem((0, 10))
         p.resource("m")
-        with pytest.raises(ModelError,
-                           match="relation target 'nope' is neither 'master' nor a fact"):
+        with pytest.raises(
+            ModelError, match="relation target 'nope' is neither 'master' nor a fact"
+        ):
             p.goal(job("g", "m", (1, 1), relations=(Relate("before", "nope"),)))
 
     def test_goal_without_options(self) -> None:
@@ -188,19 +194,22 @@ def relation_problem(rel: Relate, dur: tuple[int, float]) -> Problem:
     return p
 
 
-@pytest.mark.parametrize("rel, dur, expected", [
-    (Relate("before", "ref", 2, 5), (5, 5), (10, 15)),   # ref.start - g.end in [2, 5]
-    (Relate("before", "ref"), (5, 5), (0, 5)),
-    (Relate("after", "ref", 3), (5, 5), (33, 38)),       # g.start - ref.end >= 3
-    (Relate("meets", "ref"), (5, 5), (15, 20)),
-    (Relate("met_by", "ref"), (5, 5), (30, 35)),
-    (Relate("equals", "ref"), (1, 50), (20, 30)),
-    (Relate("during", "ref"), (5, 5), (20, 25)),
-    (Relate("contains", "ref"), (5, 50), (0, 30)),
-    (Relate("starts", "ref"), (5, 5), (20, 25)),
-    (Relate("ends", "ref"), (5, 5), (25, 30)),
-    (Relate("overlaps", "ref"), (15, 15), (5, 20)),
-])
+@pytest.mark.parametrize(
+    "rel, dur, expected",
+    [
+        (Relate("before", "ref", 2, 5), (5, 5), (10, 15)),  # ref.start - g.end in [2, 5]
+        (Relate("before", "ref"), (5, 5), (0, 5)),
+        (Relate("after", "ref", 3), (5, 5), (33, 38)),  # g.start - ref.end >= 3
+        (Relate("meets", "ref"), (5, 5), (15, 20)),
+        (Relate("met_by", "ref"), (5, 5), (30, 35)),
+        (Relate("equals", "ref"), (1, 50), (20, 30)),
+        (Relate("during", "ref"), (5, 5), (20, 25)),
+        (Relate("contains", "ref"), (5, 50), (0, 30)),
+        (Relate("starts", "ref"), (5, 5), (20, 25)),
+        (Relate("ends", "ref"), (5, 5), (25, 30)),
+        (Relate("overlaps", "ref"), (15, 15), (5, 20)),
+    ],
+)
 def test_relation_to_a_fact(rel: Relate, dur: tuple[int, float], expected: tuple[int, int]) -> None:
     """Each Allen relation compiles to the constraints its docstring states."""
     p = relation_problem(rel, dur)
@@ -210,16 +219,29 @@ def test_relation_to_a_fact(rel: Relate, dur: tuple[int, float], expected: tuple
 
 
 def test_every_relation_is_covered() -> None:
-    kinds = {"before", "after", "meets", "met_by", "equals", "during", "contains",
-             "starts", "ends", "overlaps"}
+    kinds = {
+        "before",
+        "after",
+        "meets",
+        "met_by",
+        "equals",
+        "during",
+        "contains",
+        "starts",
+        "ends",
+        "overlaps",
+    }
     assert set(RELATIONS) == kinds
 
 
-@pytest.mark.parametrize("rel, dur", [
-    (Relate("during", "ref"), (15, 15)),  # 15 does not fit inside 10
-    (Relate("equals", "ref"), (1, 5)),
-    (Relate("before", "ref", 25), (1, 1)),  # would have to end at -5
-])
+@pytest.mark.parametrize(
+    "rel, dur",
+    [
+        (Relate("during", "ref"), (15, 15)),  # 15 does not fit inside 10
+        (Relate("equals", "ref"), (1, 5)),
+        (Relate("before", "ref", 25), (1, 1)),  # would have to end at -5
+    ],
+)
 def test_impossible_relation_is_infeasible(rel: Relate, dur: tuple[int, float]) -> None:
     res = solve(relation_problem(rel, dur))
     assert res.status is Status.INFEASIBLE and res.explanation and res.solution is None
@@ -233,10 +255,19 @@ def test_before_upper_gap_bound_is_kept() -> None:
     assert 16 <= e <= 20 and (s, e) == (14, 16)
 
 
-@pytest.mark.parametrize("kind, expected", [
-    ("equals", (10, 15)), ("during", (10, 12)), ("starts", (10, 12)), ("ends", (13, 15)),
-    ("after", (15, 17)), ("met_by", (15, 17)), ("before", (0, 2)), ("meets", (8, 10)),
-])
+@pytest.mark.parametrize(
+    "kind, expected",
+    [
+        ("equals", (10, 15)),
+        ("during", (10, 12)),
+        ("starts", (10, 12)),
+        ("ends", (13, 15)),
+        ("after", (15, 17)),
+        ("met_by", (15, 17)),
+        ("before", (0, 2)),
+        ("meets", (8, 10)),
+    ],
+)
 def test_relation_to_master(kind: str, expected: tuple[int, int]) -> None:
     """A subgoal's relation refers to the token of the option that posted it."""
     p = Problem((0, 100))
@@ -272,7 +303,7 @@ def test_transitions_are_inserted_with_their_durations() -> None:
     assert moves == [("home", "lab", 4), ("lab", "office", 3)]
     # earliest-finish puts the short sample first; both in the lab, then the office
     assert [t.name for t in toks if not t.transition] == ["parked", "sample", "assay", "meeting"]
-    assert times(res, "sample") == (5, 7)     # 1 (end of parked) + 4 of travel
+    assert times(res, "sample") == (5, 7)  # 1 (end of parked) + 4 of travel
     assert times(res, "assay") == (7, 12)
     assert times(res, "meeting") == (20, 30)  # its window opens after the move (12 + 3)
     for t in toks:
@@ -283,8 +314,11 @@ def test_transitions_are_inserted_with_their_durations() -> None:
 
 def test_transition_value_function_names_the_token() -> None:
     p = Problem((0, 50))
-    p.state_variable("door", initial_state="shut",
-                     transitions=Transitions(lambda a, b: 2, lambda a, b: Value.of(f"{a}-to-{b}")))
+    p.state_variable(
+        "door",
+        initial_state="shut",
+        transitions=Transitions(lambda a, b: 2, lambda a, b: Value.of(f"{a}-to-{b}")),
+    )
     p.fact("closed", "door", Value.of("closed"), 0, 1, state="shut")
     p.goal(job("air", "door", (3, 3), state="open"))
     res = solved(p)
@@ -295,8 +329,11 @@ def test_transition_value_function_names_the_token() -> None:
 
 def test_forbidden_transition_makes_goal_infeasible() -> None:
     p = Problem((0, 50))
-    p.state_variable("lift", initial_state="down",
-                     transitions=Transitions(lambda a, b: None if (a, b) == ("down", "up") else 1))
+    p.state_variable(
+        "lift",
+        initial_state="down",
+        transitions=Transitions(lambda a, b: None if (a, b) == ("down", "up") else 1),
+    )
     p.fact("rest", "lift", Value.of("rest"), 0, 1, state="down")
     p.goal(job("top", "lift", (1, 1), state="up"))
     res = solve(p)
@@ -370,14 +407,22 @@ def test_contradicting_facts_are_infeasible_not_an_exception() -> None:
 # ==================================================================== reservoir
 def battery(initial: float = 4, reserve: float = 0.0, producers: bool = True) -> Reservoir:
     """Consumes 3 per drill, 1 per unit of travel; charging gives 1 per time unit at 'home'."""
+
     def usage(v: Value, d: int) -> float:
         return {"drill": -3.0, "charge": 1.0 * d}.get(v.name, 0.0)
-    return Reservoir(initial=initial, lo=0, hi=10, usage=usage,
-                     transition_usage=lambda a, b: -float(travel(a, b)) / 4,
-                     reserve=lambda s: reserve if s != "home" else 0.0,
-                     producers=(Option("robot", Value.of("charge"), (1, 100), state="home"),)
-                     if producers else (),
-                     rate=lambda v: 1.0)
+
+    return Reservoir(
+        initial=initial,
+        lo=0,
+        hi=10,
+        usage=usage,
+        transition_usage=lambda a, b: -float(travel(a, b)) / 4,
+        reserve=lambda s: reserve if s != "home" else 0.0,
+        producers=(Option("robot", Value.of("charge"), (1, 100), state="home"),)
+        if producers
+        else (),
+        rate=lambda v: 1.0,
+    )
 
 
 def test_reservoir_forces_producer_insertion() -> None:
@@ -427,10 +472,21 @@ def chooser(lo: int, hi: int, blocked: tuple[str, ...] = ()) -> Problem:
     p = Problem((0, 100))
     p.resource("m", 1)
     p.resource("n", 1)
-    cands = tuple((label, (job(f"extra-{label}", "n", (3, 3),
-                                window=(0, 2) if label in blocked else None,
-                                relations=(Relate("after", "master"),)),))
-                  for label in ("x", "y", "z"))
+    cands = tuple(
+        (
+            label,
+            (
+                job(
+                    f"extra-{label}",
+                    "n",
+                    (3, 3),
+                    window=(0, 2) if label in blocked else None,
+                    relations=(Relate("after", "master"),),
+                ),
+            ),
+        )
+        for label in ("x", "y", "z")
+    )
     p.goal(job("main", "m", (5, 5), choose=Choose("extras", cands, lo, hi)))
     return p
 
@@ -484,8 +540,15 @@ def test_optional_goal_whose_subgoal_fails_is_dropped() -> None:
     p.resource("m", 1)
     p.resource("cam", 1)
     p.fact("cam-busy", "cam", Value.of("busy"), 0, 100)
-    p.goal(job("photo", "m", (5, 5), optional=True,
-               subgoals=(job("shutter", "cam", (5, 5), relations=(Relate("equals"),)),)))
+    p.goal(
+        job(
+            "photo",
+            "m",
+            (5, 5),
+            optional=True,
+            subgoals=(job("shutter", "cam", (5, 5), relations=(Relate("equals"),)),),
+        )
+    )
     res = solved(p)
     assert [name for name, _ in res.solution.dropped] == ["photo"]
 
@@ -506,8 +569,15 @@ def test_second_option_used_when_first_cannot_fit() -> None:
     p.resource("m", 1)
     p.resource("spare", 1)
     p.fact("busy", "m", Value.of("busy"), 0, 100)
-    p.goal(Goal("g", (Option("m", Value.of("g"), (5, 5)),
-                      Option("spare", Value.of("g-spare"), (5, 5), label="spare"))))
+    p.goal(
+        Goal(
+            "g",
+            (
+                Option("m", Value.of("g"), (5, 5)),
+                Option("spare", Value.of("g-spare"), (5, 5), label="spare"),
+            ),
+        )
+    )
     res = solved(p)
     tok = res.solution.token("g")
     assert tok.timeline == "spare" and tok.value == Value.of("g-spare")
@@ -520,8 +590,10 @@ def busy_problem(n: int = 8) -> Problem:
     p.resource("m1", 1)
     p.resource("m2", 1)
     for i in range(n):
-        opts = tuple(Option(m, Value.of("job", i=i), (4 + i % 3, 6), window=(i * 3, i * 3 + 20))
-                     for m in ("m1", "m2"))
+        opts = tuple(
+            Option(m, Value.of("job", i=i), (4 + i % 3, 6), window=(i * 3, i * 3 + 20))
+            for m in ("m1", "m2")
+        )
         p.goal(Goal(f"j{i}", opts))
     return p
 
@@ -544,16 +616,43 @@ def mixed_problem() -> Problem:
     p.resource("crew", 2)
     p.resource("cam", 1)
     p.fact("lab-open", "crew", Value.of("open"), 0, 5)
-    p.goal(job("assay", "robot", (5, 5), state="lab", window=(0, 80),
-               subgoals=(job("help", "crew", (5, 5), relations=(Relate("equals"),)),)))
-    p.goal(Goal("drill", (Option("robot", Value.of("drill"), (2, 2), state="office"),
-                          Option("robot", Value.of("drill"), (2, 2), state="lab"))))
-    p.goal(job("report", "robot", (4, 6), state="home", window=(20, 150),
-               choose=Choose("copies", (("a", (job("copy-a", "cam", (2, 2),
-                                                   relations=(Relate("after", "master"),)),)),
-                                        ("b", (job("copy-b", "cam", (2, 2),
-                                                   relations=(Relate("after", "master"),)),))),
-                             1, 1)))
+    p.goal(
+        job(
+            "assay",
+            "robot",
+            (5, 5),
+            state="lab",
+            window=(0, 80),
+            subgoals=(job("help", "crew", (5, 5), relations=(Relate("equals"),)),),
+        )
+    )
+    p.goal(
+        Goal(
+            "drill",
+            (
+                Option("robot", Value.of("drill"), (2, 2), state="office"),
+                Option("robot", Value.of("drill"), (2, 2), state="lab"),
+            ),
+        )
+    )
+    p.goal(
+        job(
+            "report",
+            "robot",
+            (4, 6),
+            state="home",
+            window=(20, 150),
+            choose=Choose(
+                "copies",
+                (
+                    ("a", (job("copy-a", "cam", (2, 2), relations=(Relate("after", "master"),)),)),
+                    ("b", (job("copy-b", "cam", (2, 2), relations=(Relate("after", "master"),)),)),
+                ),
+                1,
+                1,
+            ),
+        )
+    )
     p.goal(job("drill2", "robot", (2, 2), state="office", window=(0, 150), value=Value.of("drill")))
     p.goal(job("meeting", "crew", (10, 10), window=(0, 60)))
     p.goal(job("photo", "cam", (3, 3), relations=(Relate("during", "lab-open"),)))
@@ -575,6 +674,7 @@ def test_seed_gives_deterministic_results(seed: int) -> None:
     def run() -> list[tuple[str, float, float]]:
         res = solved(mixed_problem(), seed=seed)
         return [(t.name, t.start, t.end) for t in res.solution.tokens()]
+
     assert run() == run()
 
 
@@ -593,8 +693,9 @@ def test_stats_and_solution_views() -> None:
 def test_hints_reproduce_the_plan() -> None:
     first = solved(mixed_problem(), resolver_order="balance")
     again = solved(mixed_problem(), resolver_order="balance", hints=first.solution.hints())
-    assert [(t.name, t.start) for t in first.solution.tokens()] == \
-        [(t.name, t.start) for t in again.solution.tokens()]
+    assert [(t.name, t.start) for t in first.solution.tokens()] == [
+        (t.name, t.start) for t in again.solution.tokens()
+    ]
 
 
 def test_empty_problem_is_solved() -> None:
@@ -617,8 +718,15 @@ def test_first_token_transition_keeps_slave_times() -> None:
     p = Problem((0, 100))
     p.resource("cam")
     p.state_variable("r", initial_state="A", transitions=Transitions(lambda a, b: 10))
-    p.goal(job("g", "r", (5, 5), state="B",
-               subgoals=(job("shot", "cam", (5, 5), relations=(Relate("equals"),)),)))
+    p.goal(
+        job(
+            "g",
+            "r",
+            (5, 5),
+            state="B",
+            subgoals=(job("shot", "cam", (5, 5), relations=(Relate("equals"),)),),
+        )
+    )
     res = solve(p)
     assert res.solved
     assert check_solution(p, res.solution) == []
@@ -650,12 +758,19 @@ def test_choose_max_zero() -> None:
 def rover_battery(initial: float, transition_usage: float = 0.0) -> Reservoir:
     """Drilling costs 3, charging
     at 'home' (or anywhere without states) gives 1 per time unit, up to 10."""
-    return Reservoir(initial=initial, lo=0, hi=10,
-                     usage=lambda v, d: {"charge": 1.0 * d, "drill": -3.0}.get(v.name, 0.0),
-                     transition_usage=lambda a, b: transition_usage,
-                     producers=(Option("rover", Value.of("charge"), (1, 100),
-                                       state="home" if transition_usage else None),),
-                     rate=lambda v: 1.0)
+    return Reservoir(
+        initial=initial,
+        lo=0,
+        hi=10,
+        usage=lambda v, d: {"charge": 1.0 * d, "drill": -3.0}.get(v.name, 0.0),
+        transition_usage=lambda a, b: transition_usage,
+        producers=(
+            Option(
+                "rover", Value.of("charge"), (1, 100), state="home" if transition_usage else None
+            ),
+        ),
+        rate=lambda v: 1.0,
+    )
 
 
 def test_partial_charge_is_tried_when_a_full_one_does_not_fit() -> None:
@@ -673,15 +788,20 @@ def test_partial_charge_is_tried_when_a_full_one_does_not_fit() -> None:
 
 def test_producers_are_not_stacked_after_the_failing_transition() -> None:
     p = Problem((0, 100))
-    p.state_variable("rover", initial_state="home", transitions=Transitions(lambda a, b: 1),
-                     reservoir=rover_battery(initial=5, transition_usage=-4.0))
+    p.state_variable(
+        "rover",
+        initial_state="home",
+        transitions=Transitions(lambda a, b: 1),
+        reservoir=rover_battery(initial=5, transition_usage=-4.0),
+    )
     p.fact("start", "rover", Value.of("idle"), 0, 1, state="home")
     p.goal(job("out", "rover", (2, 2), state="away", window=(0, 12)))
     p.goal(job("back", "rover", (2, 2), state="home", window=(10, 100)))
     res = solved(p, flaw_order="fifo")
     charges = [t for t in res.solution.timelines["rover"] if t.value.name == "charge"]
-    assert all(t.level_after > t.level_before for t in charges), \
-        [(t.start, t.end, t.level_before, t.level_after) for t in charges]
+    assert all(t.level_after > t.level_before for t in charges), [
+        (t.start, t.end, t.level_before, t.level_after) for t in charges
+    ]
     assert len(charges) == 1 and times(res, "back") == (10, 12)
 
 
@@ -719,8 +839,13 @@ def test_checker_finds_overlap() -> None:
 
 def test_checker_finds_missing_transition() -> None:
     p, sol = reference()
-    bad = broken(sol, "robot", lambda ts: [t for t in ts if not t.transition][:1] +
-                 [t for t in ts if not t.transition][1:])
+    bad = broken(
+        sol,
+        "robot",
+        lambda ts: (
+            [t for t in ts if not t.transition][:1] + [t for t in ts if not t.transition][1:]
+        ),
+    )
     errs = check_solution(p, bad)
     assert any("no transition before it" in e for e in errs)
 
@@ -728,8 +853,9 @@ def test_checker_finds_missing_transition() -> None:
 def test_checker_finds_short_transition() -> None:
     p, sol = reference()
     move = next(t for t in sol.timelines["robot"] if t.transition)
-    bad = broken(sol, "robot", lambda ts: edit(ts, move.name, end=move.start + 1,
-                                                latest_end=move.start + 1))
+    bad = broken(
+        sol, "robot", lambda ts: edit(ts, move.name, end=move.start + 1, latest_end=move.start + 1)
+    )
     assert any("less than the" in e for e in check_solution(p, bad))
 
 
@@ -738,8 +864,13 @@ def test_checker_finds_moved_fact_and_window_and_duration() -> None:
     bad = broken(sol, "crew", lambda ts: edit(ts, "lab-open", start=1, end=6))
     assert any("fact 'lab-open' is at [1, 6]" in e for e in check_solution(p, bad))
     m = sol.token("meeting")
-    bad = broken(sol, "crew", lambda ts: edit(ts, "meeting", start=m.start + 55, end=m.end + 55,
-                                              latest_start=INF, latest_end=INF))
+    bad = broken(
+        sol,
+        "crew",
+        lambda ts: edit(
+            ts, "meeting", start=m.start + 55, end=m.end + 55, latest_start=INF, latest_end=INF
+        ),
+    )
     assert any("outside window" in e for e in check_solution(p, bad))
     bad = broken(sol, "crew", lambda ts: edit(ts, "meeting", end=m.end + 1, latest_end=INF))
     assert any("duration 11 outside [10, 10]" in e for e in check_solution(p, bad))
@@ -756,8 +887,13 @@ def test_checker_finds_missing_goal_and_wrong_drop() -> None:
 def test_checker_finds_broken_slave_relation() -> None:
     p, sol = reference()
     h = sol.token("help")
-    bad = broken(sol, "crew", lambda ts: edit(ts, "help", start=h.start + 1, end=h.end + 1,
-                                              latest_start=INF, latest_end=INF))
+    bad = broken(
+        sol,
+        "crew",
+        lambda ts: edit(
+            ts, "help", start=h.start + 1, end=h.end + 1, latest_start=INF, latest_end=INF
+        ),
+    )
     errs = check_solution(p, bad)
     assert any("subgoal" in e and "equals" in e for e in errs)
 
@@ -766,8 +902,9 @@ def test_checker_finds_broken_choice() -> None:
     p, sol = reference()
     c = next(t for t in sol.timelines["cam"] if t.name.startswith("copy-"))
     other = "copy-b" if c.name == "copy-a" else "copy-a"
-    extra = dataclasses.replace(c, name=other, start=c.end + 5, end=c.end + 7,
-                                latest_start=INF, latest_end=INF)
+    extra = dataclasses.replace(
+        c, name=other, start=c.end + 5, end=c.end + 7, latest_start=INF, latest_end=INF
+    )
     bad = broken(sol, "cam", lambda ts: ts + [extra])
     assert any("2 candidates placed, need between 1 and 1" in e for e in check_solution(p, bad))
 
@@ -782,8 +919,13 @@ def test_checker_finds_reservoir_shortfall() -> None:
 def test_checker_finds_relation_to_fact_and_dispatch_window() -> None:
     p, sol = reference()
     ph = sol.token("photo")
-    bad = broken(sol, "cam", lambda ts: edit(ts, "photo", start=ph.start + 10, end=ph.end + 10,
-                                             latest_start=INF, latest_end=INF))
+    bad = broken(
+        sol,
+        "cam",
+        lambda ts: edit(
+            ts, "photo", start=ph.start + 10, end=ph.end + 10, latest_start=INF, latest_end=INF
+        ),
+    )
     assert any("during 'lab-open'" in e for e in check_solution(p, bad))
     bad = broken(sol, "cam", lambda ts: edit(ts, "photo", earliest_start=ph.start + 1))
     assert any("dispatch window" in e for e in check_solution(p, bad))
@@ -791,8 +933,15 @@ def test_checker_finds_relation_to_fact_and_dispatch_window() -> None:
 
 def test_checker_finds_unexplained_token() -> None:
     p, sol = reference()
-    ghost = dataclasses.replace(sol.token("photo"), name="ghost", start=150, end=153,
-                                earliest_start=150, latest_start=150, latest_end=153)
+    ghost = dataclasses.replace(
+        sol.token("photo"),
+        name="ghost",
+        start=150,
+        end=153,
+        earliest_start=150,
+        latest_start=150,
+        latest_end=153,
+    )
     bad = broken(sol, "cam", lambda ts: ts + [ghost])
     assert any("'ghost'" in e and "neither a fact, a goal" in e for e in check_solution(p, bad))
 

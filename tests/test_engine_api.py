@@ -50,8 +50,9 @@ INF = math.inf
 def job(name: str, timeline: str, dur: tuple[int, float], **kw: Any) -> Goal:
     optional = kw.pop("optional", False)
     priority = kw.pop("priority", 0.0)
-    return Goal(name, (Option(timeline, Value.of(name), dur, **kw),), optional=optional,
-                priority=priority)
+    return Goal(
+        name, (Option(timeline, Value.of(name), dur, **kw),), optional=optional, priority=priority
+    )
 
 
 def solved(problem: Problem, **options: Any) -> Result:
@@ -218,8 +219,15 @@ def test_failed_and_not_tried_reasons() -> None:
     p.resource("m", 1)
     p.resource("cam", 1)
     p.fact("cam-busy", "cam", Value.of("busy"), 0, 100)
-    p.goal(job("photo", "m", (5, 5), optional=True,
-               subgoals=(job("shutter", "cam", (5, 5), relations=(Relate("equals"),)),)))
+    p.goal(
+        job(
+            "photo",
+            "m",
+            (5, 5),
+            optional=True,
+            subgoals=(job("shutter", "cam", (5, 5), relations=(Relate("equals"),)),),
+        )
+    )
     res = solved(p)
     assert res.solution.drops == [Dropped("photo", (Failed(),))]
     assert NotTried().describe() == "not tried: the search limit was reached first"
@@ -230,8 +238,10 @@ def test_taken_candidates_of_a_choice() -> None:
     p = Problem((0, 100))
     p.resource("m", 1)
     p.resource("n", 1)
-    cands = tuple((label, (job(f"extra-{label}", "n", (3, 3),
-                                relations=(Relate("after", "master"),)),)) for label in "xyz")
+    cands = tuple(
+        (label, (job(f"extra-{label}", "n", (3, 3), relations=(Relate("after", "master"),)),))
+        for label in "xyz"
+    )
     p.goal(job("main", "m", (5, 5), choose=Choose("extras", cands, 2, 2)))
     res = solved(p)
     assert res.solution.taken("extras") == ("x", "y")
@@ -244,8 +254,9 @@ def test_taken_of_a_choice_whose_option_was_dropped_is_empty() -> None:
     p = Problem((0, 100))
     p.resource("m", 1)
     cands = (("x", (job("extra-x", "m", (3, 3)),)),)
-    p.goal(job("main", "m", (5, 5), window=(0, 4), optional=True,
-               choose=Choose("extras", cands, 1, 1)))
+    p.goal(
+        job("main", "m", (5, 5), window=(0, 4), optional=True, choose=Choose("extras", cands, 1, 1))
+    )
     assert solved(p).solution.taken("extras") == ()
 
 
@@ -314,6 +325,7 @@ def test_out_of_memory_is_a_limit_with_the_fallback_plan(monkeypatch: pytest.Mon
     """MemoryError in the search ends that run with LIMIT; with fallback on, the
     greedy pass still gives a plan."""
     from timelines import search
+
     calls = {"n": 0}
     real = search.select_flaw
 

@@ -55,11 +55,24 @@ from timelines import (
 
 INF = math.inf
 HORIZON = (0, 60)
-SETTINGS = settings(max_examples=100, deadline=None,
-                    suppress_health_check=[HealthCheck.too_slow, HealthCheck.data_too_large])
+SETTINGS = settings(
+    max_examples=100,
+    deadline=None,
+    suppress_health_check=[HealthCheck.too_slow, HealthCheck.data_too_large],
+)
 NODE_LIMIT = 3000
-RELATION_KINDS = ["equals", "during", "before", "after", "contains", "starts", "ends", "meets",
-                  "met_by", "overlaps"]
+RELATION_KINDS = [
+    "equals",
+    "during",
+    "before",
+    "after",
+    "contains",
+    "starts",
+    "ends",
+    "meets",
+    "met_by",
+    "overlaps",
+]
 
 
 def metric(positions: dict[str, int]) -> Transitions:
@@ -71,8 +84,9 @@ def metric(positions: dict[str, int]) -> Transitions:
 def problems(draw: Any) -> Problem:
     """A random small problem (see the module docstring)."""
     p = Problem(HORIZON)
-    kinds = draw(st.lists(st.sampled_from(["sv", "res", "sv2"]), min_size=1, max_size=3,
-                          unique=True))
+    kinds = draw(
+        st.lists(st.sampled_from(["sv", "res", "sv2"]), min_size=1, max_size=3, unique=True)
+    )
     states: dict[str, list[str]] = {}
     if "sv" in kinds:
         names = ["a", "b", "c"][: draw(st.integers(2, 3))]
@@ -83,12 +97,15 @@ def problems(draw: Any) -> Problem:
             charger = draw(st.sampled_from(names))
             cost = draw(st.integers(1, 4))
             reservoir = Reservoir(
-                initial=10, lo=0, hi=10,
+                initial=10,
+                lo=0,
+                hi=10,
                 usage=lambda v, d, cost=cost: 2.0 * d if v.name == "charge" else -float(cost),
                 transition_usage=lambda a, b, pos=pos: -float(abs(pos[a] - pos[b])),
                 reserve=lambda s: 0.0,
                 producers=(Option("sv", Value.of("charge"), (1, 60), state=charger),),
-                rate=lambda v: 2.0)
+                rate=lambda v: 2.0,
+            )
         p.state_variable("sv", initial_state=init, transitions=metric(pos), reservoir=reservoir)
         p.fact("sv-anchor", "sv", Value.of("parked"), 0, 1, state=init)
         states["sv"] = names
@@ -114,30 +131,69 @@ def problems(draw: Any) -> Problem:
         state = draw(st.sampled_from(states[tl])) if tl in states else None
         relations: tuple[Relate, ...] = ()
         if facts and draw(st.integers(0, 4)) == 0:
-            relations = (Relate(draw(st.sampled_from(RELATION_KINDS)), draw(st.sampled_from(facts)),
-                                0, draw(st.sampled_from([INF, 10]))),)
+            relations = (
+                Relate(
+                    draw(st.sampled_from(RELATION_KINDS)),
+                    draw(st.sampled_from(facts)),
+                    0,
+                    draw(st.sampled_from([INF, 10])),
+                ),
+            )
         subgoals: tuple[Goal, ...] = ()
         choose = None
         if with_subgoal and "res" in timelines and draw(st.integers(0, 3)) == 0:
             rel = draw(st.sampled_from(RELATION_KINDS))
-            sub = Goal(f"{name}.slave{i}",
-                       (Option("res", Value.of("use", by=name), (lo, hi) if rel == "equals"
-                               else (1, 3), relations=(Relate(rel, "master", 0, 10),)),))
+            sub = Goal(
+                f"{name}.slave{i}",
+                (
+                    Option(
+                        "res",
+                        Value.of("use", by=name),
+                        (lo, hi) if rel == "equals" else (1, 3),
+                        relations=(Relate(rel, "master", 0, 10),),
+                    ),
+                ),
+            )
             subgoals = (sub,)
         elif with_subgoal and draw(st.integers(0, 5)) == 0:
             cands = []
             for k in range(draw(st.integers(1, 3))):
                 ctl = draw(st.sampled_from(timelines))
                 cstate = draw(st.sampled_from(states[ctl])) if ctl in states else None
-                cands.append((f"c{k}", (Goal(f"{name}.c{i}.{k}", (Option(
-                    ctl, Value.of("extra", k=k), (1, 3), state=cstate,
-                    relations=(Relate("after", "master", 0, 20),)),)),)))
+                cands.append(
+                    (
+                        f"c{k}",
+                        (
+                            Goal(
+                                f"{name}.c{i}.{k}",
+                                (
+                                    Option(
+                                        ctl,
+                                        Value.of("extra", k=k),
+                                        (1, 3),
+                                        state=cstate,
+                                        relations=(Relate("after", "master", 0, 20),),
+                                    ),
+                                ),
+                            ),
+                        ),
+                    )
+                )
             cmin = draw(st.integers(0, len(cands)))
             # max >= 1: max == 0 is an engine bug (test_engine.py::test_choose_max_zero)
-            choose = Choose(f"{name}.choice{i}", tuple(cands), cmin,
-                            draw(st.integers(max(cmin, 1), len(cands))))
-        return Option(tl, Value.of("job", g=name), (lo, hi), state=state, window=window,
-                      relations=relations, subgoals=subgoals, choose=choose)
+            choose = Choose(
+                f"{name}.choice{i}", tuple(cands), cmin, draw(st.integers(max(cmin, 1), len(cands)))
+            )
+        return Option(
+            tl,
+            Value.of("job", g=name),
+            (lo, hi),
+            state=state,
+            window=window,
+            relations=relations,
+            subgoals=subgoals,
+            choose=choose,
+        )
 
     for gi in range(draw(st.integers(1, 6))):
         name = f"g{gi}"
@@ -150,10 +206,18 @@ def with_goals(problem: Problem, goals: list[Goal]) -> Problem:
     """A copy of ``problem`` (timelines and facts, through the public API) with ``goals``."""
     q = Problem(problem.horizon)
     for name, spec in problem.timelines.items():
-        if spec.transitions is not None or spec.reservoir is not None or spec.capacity == 1 \
-                and spec.initial_state is not None:
-            q.state_variable(name, initial_state=spec.initial_state, transitions=spec.transitions,
-                             reservoir=spec.reservoir)
+        if (
+            spec.transitions is not None
+            or spec.reservoir is not None
+            or spec.capacity == 1
+            and spec.initial_state is not None
+        ):
+            q.state_variable(
+                name,
+                initial_state=spec.initial_state,
+                transitions=spec.transitions,
+                reservoir=spec.reservoir,
+            )
         else:
             q.resource(name, spec.capacity)
     for f in problem.facts:
@@ -170,9 +234,11 @@ def show(problem: Problem) -> str:
     for g in problem.goals:
         lines.append(f"goal {g.name} optional={g.optional}:")
         for o in g.options:
-            lines.append(f"   {o.timeline} {o.value} dur={o.duration} state={o.state} "
-                         f"window={o.window} subgoals={[s.name for s in o.subgoals]} "
-                         f"relations={o.relations} choose={o.choose}")
+            lines.append(
+                f"   {o.timeline} {o.value} dur={o.duration} state={o.state} "
+                f"window={o.window} subgoals={[s.name for s in o.subgoals]} "
+                f"relations={o.relations} choose={o.choose}"
+            )
     return "\n".join(lines)
 
 
@@ -208,8 +274,17 @@ def test_all_optional_goals_never_infeasible(problem: Problem) -> None:
 @st.composite
 def infeasible(draw: Any) -> Problem:
     """Problems that cannot have a plan, for one of several simple reasons."""
-    kind = draw(st.sampled_from(["two-in-window", "window-too-short", "three-on-two",
-                                 "fact-blocks", "unreachable-state"]))
+    kind = draw(
+        st.sampled_from(
+            [
+                "two-in-window",
+                "window-too-short",
+                "three-on-two",
+                "fact-blocks",
+                "unreachable-state",
+            ]
+        )
+    )
     p = Problem((0, 100))
     extra = draw(st.integers(0, 3))
     if kind == "two-in-window":
@@ -217,8 +292,12 @@ def infeasible(draw: Any) -> Problem:
         p.resource("m", 1)
         w0 = draw(st.integers(0, 80))
         for i in range(2):
-            p.goal(Goal(f"g{i}", (Option("m", Value.of("job", i=i), (6, 6 + extra),
-                                         window=(w0, w0 + 10)),)))
+            p.goal(
+                Goal(
+                    f"g{i}",
+                    (Option("m", Value.of("job", i=i), (6, 6 + extra), window=(w0, w0 + 10)),),
+                )
+            )
     elif kind == "window-too-short":
         p.resource("m", 1)
         d = draw(st.integers(2, 10))
@@ -270,8 +349,12 @@ def refill_problems(draw: Any) -> dict[str, Any]:
         "move_cost": float(draw(st.sampled_from([0, 1]))),
         "reserve": draw(st.booleans()),
         "jobs": [
-            (draw(st.sampled_from(places)), draw(st.integers(1, 6)), float(draw(st.integers(1, 8))),
-             (w0 := draw(st.integers(0, 40)), min(60, w0 + draw(st.integers(6, 40)))))
+            (
+                draw(st.sampled_from(places)),
+                draw(st.integers(1, 6)),
+                float(draw(st.integers(1, 8))),
+                (w0 := draw(st.integers(0, 40)), min(60, w0 + draw(st.integers(6, 40)))),
+            )
             for _ in range(draw(st.integers(1, 3)))
         ],
     }
@@ -294,18 +377,37 @@ def refill_problem(d: dict[str, Any]) -> Problem:
     def usage(v: Value, dur: int) -> float:
         return d["rate"] * dur if v.name == "charge" else -costs.get(v.get("g", ""), 0.0)
 
-    p.state_variable("sv", initial_state=d["init"],
-                     transitions=Transitions(lambda a, b: _travel(d, a, b)),
-                     reservoir=Reservoir(
-                         initial=d["initial"], lo=0.0, hi=d["hi"], usage=usage,
-                         transition_usage=lambda a, b: -d["move_cost"] * _travel(d, a, b),
-                         reserve=lambda s: _reserve(d, s),
-                         producers=(Option("sv", Value.of("charge"), (1, 60), state=d["charger"]),),
-                         rate=lambda v: d["rate"]))
+    p.state_variable(
+        "sv",
+        initial_state=d["init"],
+        transitions=Transitions(lambda a, b: _travel(d, a, b)),
+        reservoir=Reservoir(
+            initial=d["initial"],
+            lo=0.0,
+            hi=d["hi"],
+            usage=usage,
+            transition_usage=lambda a, b: -d["move_cost"] * _travel(d, a, b),
+            reserve=lambda s: _reserve(d, s),
+            producers=(Option("sv", Value.of("charge"), (1, 60), state=d["charger"]),),
+            rate=lambda v: d["rate"],
+        ),
+    )
     p.fact("parked", "sv", Value.of("parked"), 0, 1, state=d["init"])
     for i, (place, length, _, window) in enumerate(d["jobs"]):
-        p.goal(Goal(f"job{i}", (Option("sv", Value.of("job", g=f"job{i}"), (length, length),
-                                       state=place, window=window),)))
+        p.goal(
+            Goal(
+                f"job{i}",
+                (
+                    Option(
+                        "sv",
+                        Value.of("job", g=f"job{i}"),
+                        (length, length),
+                        state=place,
+                        window=window,
+                    ),
+                ),
+            )
+        )
     return p
 
 
@@ -336,8 +438,10 @@ def brute_force_refills(d: dict[str, Any]) -> bool:
             at = drive(t, level, state, d["charger"])
             if at is not None:
                 most = max(1, math.ceil((d["hi"] - at[1]) / d["rate"]))
-                options += [(at[0] + k, min(d["hi"], at[1] + d["rate"] * k), d["charger"])
-                            for k in range(1, most + 1)]
+                options += [
+                    (at[0] + k, min(d["hi"], at[1] + d["rate"] * k), d["charger"])
+                    for k in range(1, most + 1)
+                ]
             for opt in options:
                 assert opt is not None
                 there = drive(opt[0], opt[1], opt[2], place)
@@ -376,9 +480,17 @@ def test_refills_agree_with_brute_force(d: dict[str, Any]) -> None:
 def test_brute_force_refills_on_the_issue_day() -> None:
     """The day of issue 7 (charge 0-8, drive 8-18, work 20-25 and 30-35), scaled
     to this family: the brute force finds it, and so does the engine."""
-    d = {"pos": {"a": 0, "b": 10}, "init": "a", "charger": "a", "initial": 5.0, "hi": 10.0,
-         "rate": 1.0, "move_cost": 0.5, "reserve": False,
-         "jobs": [("b", 5, 2.0, (20, 30)), ("b", 5, 2.0, (30, 40))]}
+    d = {
+        "pos": {"a": 0, "b": 10},
+        "init": "a",
+        "charger": "a",
+        "initial": 5.0,
+        "hi": 10.0,
+        "rate": 1.0,
+        "move_cost": 0.5,
+        "reserve": False,
+        "jobs": [("b", 5, 2.0, (20, 30)), ("b", 5, 2.0, (30, 40))],
+    }
     assert brute_force_refills(d)
     res = solve(refill_problem(d))
     assert res.solved and not check_solution(refill_problem(d), res.solution)

@@ -41,10 +41,20 @@ def rover(initial: float = 15.0, producer: Option | None = None, hi: float = 100
     def usage(v: Value, d: int) -> float:
         return {"charge": 2.0 * d, "work": -10.0, "sun": 5.0}.get(v.name, 0.0)
 
-    p.state_variable("rv", initial_state="base", transitions=Transitions(drive),
-                     reservoir=Reservoir(initial=initial, lo=0.0, hi=hi, usage=usage,
-                                         transition_usage=lambda a, b: -float(drive(a, b)),
-                                         producers=(producer,), rate=lambda v: 2.0))
+    p.state_variable(
+        "rv",
+        initial_state="base",
+        transitions=Transitions(drive),
+        reservoir=Reservoir(
+            initial=initial,
+            lo=0.0,
+            hi=hi,
+            usage=usage,
+            transition_usage=lambda a, b: -float(drive(a, b)),
+            producers=(producer,),
+            rate=lambda v: 2.0,
+        ),
+    )
     return p
 
 
@@ -90,11 +100,17 @@ def test_a_refill_is_extended_rather_than_doubled() -> None:
 def test_the_producer_window_is_kept() -> None:
     """Issue 7, bug 2: the refill went at [0, 48] although its window starts at 40."""
     p = Problem((0, 100))
-    p.state_variable("rv", reservoir=Reservoir(
-        initial=5.0, lo=0.0, hi=100.0,
-        usage=lambda v, d: 2.0 * d if v.name == "charge" else -10.0,
-        producers=(Option("rv", Value.of("charge"), (1, 100), window=(40, 100)),),
-        rate=lambda v: 2.0))
+    p.state_variable(
+        "rv",
+        reservoir=Reservoir(
+            initial=5.0,
+            lo=0.0,
+            hi=100.0,
+            usage=lambda v, d: 2.0 * d if v.name == "charge" else -10.0,
+            producers=(Option("rv", Value.of("charge"), (1, 100), window=(40, 100)),),
+            rate=lambda v: 2.0,
+        ),
+    )
     p.goal(Goal("work", (Option("rv", Value.of("work"), (5, 5), window=(60, 100)),)))
     res = solved(p)
     [charge] = refills(res)
@@ -103,8 +119,15 @@ def test_the_producer_window_is_kept() -> None:
 
 def test_the_producer_relations_are_kept() -> None:
     """A solar panel charges only while the sun is up (a fact on another timeline)."""
-    p = rover(producer=Option("rv", Value.of("charge"), (1, 100), state="base",
-                              relations=(Relate("during", "daylight"),)))
+    p = rover(
+        producer=Option(
+            "rv",
+            Value.of("charge"),
+            (1, 100),
+            state="base",
+            relations=(Relate("during", "daylight"),),
+        )
+    )
     p.resource("sky")
     p.fact("daylight", "sky", Value.of("sun"), 10, 60)
     p.goal(work("w", (0, 100), state="base"))
@@ -117,10 +140,25 @@ def test_the_producer_relations_are_kept() -> None:
 def test_refill_names_and_flag() -> None:
     """Refills are named value@timeline#k (k from 1) and flagged; their subgoals
     get the refill's name as a prefix."""
-    p = rover(initial=5.0, producer=Option(
-        "rv", Value.of("charge"), (1, 100), state="base",
-        subgoals=(Goal("plug", (Option("socket", Value.of("in-use"), (0, INF),
-                                       relations=(Relate("equals"),)),)),)))
+    p = rover(
+        initial=5.0,
+        producer=Option(
+            "rv",
+            Value.of("charge"),
+            (1, 100),
+            state="base",
+            subgoals=(
+                Goal(
+                    "plug",
+                    (
+                        Option(
+                            "socket", Value.of("in-use"), (0, INF), relations=(Relate("equals"),)
+                        ),
+                    ),
+                ),
+            ),
+        ),
+    )
     p.resource("socket")
     p.goal(work("w0", (0, 40)))
     p.goal(work("w1", (60, 100)))
@@ -154,9 +192,10 @@ def test_a_refill_kept_after_it_is_full_shows_as_waiting() -> None:
     refill's interval then ends when the battery is full (the rest is waiting),
     and the STN carries the new end."""
     p = rover(initial=0.0, hi=20.0)
-    p.goal(work("late", (60, 100), state="base"))          # refill 0 -> 20 before it
-    p.goal(Goal("sunbath", (Option("rv", Value.of("sun"), (5, 5), state="base",
-                                   window=(0, 10)),)))      # +5 before the refill
+    p.goal(work("late", (60, 100), state="base"))  # refill 0 -> 20 before it
+    p.goal(
+        Goal("sunbath", (Option("rv", Value.of("sun"), (5, 5), state="base", window=(0, 10)),))
+    )  # +5 before the refill
     res = solved(p, flaw_order="fifo")
     [charge] = refills(res)
     assert charge.level_after == 20.0
@@ -178,8 +217,9 @@ def test_a_failure_with_producers_is_not_claimed_infeasible() -> None:
 
 def test_a_failure_without_producers_is_still_a_proof() -> None:
     p = Problem((0, 100))
-    p.state_variable("rv", reservoir=Reservoir(initial=5.0, lo=0.0, hi=10.0,
-                                               usage=lambda v, d: -3.0))
+    p.state_variable(
+        "rv", reservoir=Reservoir(initial=5.0, lo=0.0, hi=10.0, usage=lambda v, d: -3.0)
+    )
     for i in range(2):
         p.goal(Goal(f"w{i}", (Option("rv", Value.of("work"), (5, 5)),)))
     res = solve(p)
@@ -188,12 +228,23 @@ def test_a_failure_without_producers_is_still_a_proof() -> None:
 
 def test_producers_must_be_on_their_timeline_and_have_no_master() -> None:
     from timelines import ModelError
+
     with pytest.raises(ModelError, match="a refill goes on the state variable itself"):
         rover(producer=Option("elsewhere", Value.of("charge"), (1, 100), state="base"))
     with pytest.raises(ModelError, match="a refill has no master"):
-        rover(producer=Option("rv", Value.of("charge"), (1, 100), state="base",
-                              relations=(Relate("during"),)))
-    p = rover(producer=Option("rv", Value.of("charge"), (1, 100), state="base",
-                              relations=(Relate("during", "nowhere"),)))
+        rover(
+            producer=Option(
+                "rv", Value.of("charge"), (1, 100), state="base", relations=(Relate("during"),)
+            )
+        )
+    p = rover(
+        producer=Option(
+            "rv",
+            Value.of("charge"),
+            (1, 100),
+            state="base",
+            relations=(Relate("during", "nowhere"),),
+        )
+    )
     with pytest.raises(ModelError, match="relation target 'nowhere'"):
         solve(p)

@@ -26,8 +26,15 @@ def run(script: str) -> subprocess.CompletedProcess[str]:
     """Run ``examples/script`` with the package on the path."""
     env = dict(os.environ)
     env["PYTHONPATH"] = str(ROOT / "src") + os.pathsep + env.get("PYTHONPATH", "")
-    return subprocess.run([sys.executable, str(EXAMPLES / script)], cwd=ROOT, env=env,
-                          capture_output=True, text=True, timeout=120, check=False)
+    return subprocess.run(
+        [sys.executable, str(EXAMPLES / script)],
+        cwd=ROOT,
+        env=env,
+        capture_output=True,
+        text=True,
+        timeout=120,
+        check=False,
+    )
 
 
 def load(script: str) -> ModuleType:
@@ -39,15 +46,45 @@ def load(script: str) -> ModuleType:
     return mod
 
 
-@pytest.mark.parametrize("script, expected", [
-    ("rover.py", ["status solved", "drive(frm=base", "recharge()", "image(site=dune)",
-                  "send(data=panorama)", "during pass-", "dispatch window", "battery"]),
-    ("jobshop.py", ["status solved", "== lathe", "== crew", "operate(job=gearbox",
-                    "job gearbox  done at", "dropped rush/1:lathe: "]),
-    ("stn_basics.py", ["7 timepoints", "meeting at 7:30 refused: a negative cycle of weight -70",
-                       "t(origin) - t(bus.start) <= -60", "after rollback to the checkpoint",
-                       "bus.start        [07:20, 08:20]"]),
-])
+@pytest.mark.parametrize(
+    "script, expected",
+    [
+        (
+            "rover.py",
+            [
+                "status solved",
+                "drive(frm=base",
+                "recharge()",
+                "image(site=dune)",
+                "send(data=panorama)",
+                "during pass-",
+                "dispatch window",
+                "battery",
+            ],
+        ),
+        (
+            "jobshop.py",
+            [
+                "status solved",
+                "== lathe",
+                "== crew",
+                "operate(job=gearbox",
+                "job gearbox  done at",
+                "dropped rush/1:lathe: ",
+            ],
+        ),
+        (
+            "stn_basics.py",
+            [
+                "7 timepoints",
+                "meeting at 7:30 refused: a negative cycle of weight -70",
+                "t(origin) - t(bus.start) <= -60",
+                "after rollback to the checkpoint",
+                "bus.start        [07:20, 08:20]",
+            ],
+        ),
+    ],
+)
 def test_example_runs(script: str, expected: list[str]) -> None:
     proc = run(script)
     assert proc.returncode == 0, proc.stderr

@@ -57,8 +57,11 @@ def test_unknown_preset() -> None:
         generate("huge", 0)
 
 
-@pytest.fixture(scope="module", params=[(p, seed) for p in sorted(PRESETS) for seed in SEEDS],
-                ids=lambda ps: f"{ps[0]}-{ps[1]}")
+@pytest.fixture(
+    scope="module",
+    params=[(p, seed) for p in sorted(PRESETS) for seed in SEEDS],
+    ids=lambda ps: f"{ps[0]}-{ps[1]}",
+)
 def day(request: pytest.FixtureRequest) -> Scenario:
     preset, seed = request.param
     return parse_scenario(generate(preset, seed))

@@ -23,12 +23,11 @@ from hypothesis import strategies as st
 from test_engine_properties import problems
 
 import timelines.search
-from timelines import resolvers
 from domain.generate import generate
 from domain.planning.defaults import DAY_FLAW_ORDER
 from domain.planning.model import build
 from domain.scenario import parse_scenario
-from timelines import RESOLVER_ORDERS, Problem, Solver, resolve, solve
+from timelines import RESOLVER_ORDERS, Problem, Solver, resolve, resolvers, solve
 from timelines.heuristics import ORDER_FLOORS, ORDER_KEYS, ordered_goal_resolvers
 from timelines.resolvers import (
     Drop,
@@ -48,8 +47,21 @@ ORDERS = sorted(RESOLVER_ORDERS)
 
 def signature(r: Resolver) -> tuple[Any, ...]:
     if isinstance(r, Place):
-        return ("place", r.option_index, r.timeline, r.lane, r.pos, r.unkept, r.est, r.score,
-                r.load, r.detour, r.squeeze, r.disorder, r.lft)
+        return (
+            "place",
+            r.option_index,
+            r.timeline,
+            r.lane,
+            r.pos,
+            r.unkept,
+            r.est,
+            r.score,
+            r.load,
+            r.detour,
+            r.squeeze,
+            r.disorder,
+            r.lft,
+        )
     assert isinstance(r, Drop)
     return ("drop", tuple(x.describe() for x in r.reasons))
 
@@ -84,9 +96,15 @@ def test_every_order_has_a_key_and_a_floor() -> None:
     assert set(ORDER_KEYS) == set(ORDER_FLOORS) == set(RESOLVER_ORDERS)
 
 
-@settings(max_examples=60, deadline=None,
-          suppress_health_check=[HealthCheck.too_slow, HealthCheck.data_too_large,
-                                 HealthCheck.function_scoped_fixture])
+@settings(
+    max_examples=60,
+    deadline=None,
+    suppress_health_check=[
+        HealthCheck.too_slow,
+        HealthCheck.data_too_large,
+        HealthCheck.function_scoped_fixture,
+    ],
+)
 @given(problems(), st.sampled_from(ORDERS), st.booleans())
 def test_lazy_order_is_the_eager_order_on_random_problems(
     checked: Checked, problem: Problem, order: str, replay: bool
@@ -101,11 +119,18 @@ def test_lazy_order_is_the_eager_order_on_days(checked: Checked, order: str) -> 
     days = [json.loads(PAPER.read_text()), generate("s40", 1)]
     for data in days:
         problem = build(parse_scenario(data)).problem
-        first = solve(problem, flaw_order=DAY_FLAW_ORDER, resolver_order=order, improve=True,
-                      fallback=True, time_limit=60)
+        first = solve(
+            problem,
+            flaw_order=DAY_FLAW_ORDER,
+            resolver_order=order,
+            improve=True,
+            fallback=True,
+            time_limit=60,
+        )
         assert first.solution is not None
-        resolve(problem, first.solution, flaw_order=DAY_FLAW_ORDER, resolver_order=order,
-                time_limit=60)
+        resolve(
+            problem, first.solution, flaw_order=DAY_FLAW_ORDER, resolver_order=order, time_limit=60
+        )
     assert checked.nodes > 100 and checked.resolvers > checked.nodes
 
 
@@ -117,12 +142,17 @@ def test_lazy_order_is_the_eager_order_weighing_preferred_relations(
     option has three variants (sources), each with its own window."""
     problem = build(parse_scenario(json.loads(PAPER.read_text()))).problem
     solver = Solver(problem, flaw_order=DAY_FLAW_ORDER, time_limit=60)
-    run = _Run(solver, solver._default_bounds(), float("inf"), None, frozenset(),
-               knobs=Knobs(order=order, prefer=True))
+    run = _Run(
+        solver,
+        solver._default_bounds(),
+        float("inf"),
+        None,
+        frozenset(),
+        knobs=Knobs(order=order, prefer=True),
+    )
     result = run.result(0.0)
     assert result.solution is not None
     assert checked.nodes > 20
-
 
 
 def _count_sources(monkeypatch: pytest.MonkeyPatch) -> dict[str, int]:
@@ -164,7 +194,6 @@ def test_a_fleet_goal_is_merged_in_spent_order(
     made = _count_sources(monkeypatch)
     _solve_s100()
     assert checked.nodes > 200 and made["lazy"] > 0
-
 
 
 def test_a_fleet_goal_makes_few_sources(monkeypatch: pytest.MonkeyPatch) -> None:

@@ -82,9 +82,14 @@ def transition_usage(a, b):
 
 def make_problem() -> Problem:
     p = Problem((H0, H1))
-    p.state_variable("rover", initial_state=INITIAL_STATE, transitions=Transitions(travel),
-                     reservoir=Reservoir(LEVEL0, LO, HI, usage, transition_usage=transition_usage,
-                                         reserve=lambda s: RESERVE[s]))
+    p.state_variable(
+        "rover",
+        initial_state=INITIAL_STATE,
+        transitions=Transitions(travel),
+        reservoir=Reservoir(
+            LEVEL0, LO, HI, usage, transition_usage=transition_usage, reserve=lambda s: RESERVE[s]
+        ),
+    )
     p.resource("arm", capacity=2)
     p.fact("dock", "rover", Value.of("charge"), 40, 50, state="B")
     p.fact("survey", "rover", Value.of("work"), 150, 160, state="C")
@@ -123,18 +128,24 @@ def expected_steps(tokens):
 
 
 def lane_names(db):
-    return {name: tuple(tuple(t.name for t in lane.tokens) for lane in tl.lanes)
-            for name, tl in db.timelines.items()}
+    return {
+        name: tuple(tuple(t.name for t in lane.tokens) for lane in tl.lanes)
+        for name, tl in db.timelines.items()
+    }
 
 
 def snapshot(db: PlanDB) -> dict:
     stn = db.stn
     n = stn.num_timepoints
     return {
-        "tokens": tuple((t.id, t.name, t.timeline, t.value, t.state, t.duration, t.start, t.end)
-                        for t in db.tokens),
-        "lanes": {name: tuple(tuple(t.id for t in lane.tokens) for lane in tl.lanes)
-                  for name, tl in db.timelines.items()},
+        "tokens": tuple(
+            (t.id, t.name, t.timeline, t.value, t.state, t.duration, t.start, t.end)
+            for t in db.tokens
+        ),
+        "lanes": {
+            name: tuple(tuple(t.id for t in lane.tokens) for lane in tl.lanes)
+            for name, tl in db.timelines.items()
+        },
         "bounds": tuple((stn.earliest(tp), stn.latest(tp)) for tp in range(n)),
         "num_timepoints": n,
         "stamps": {name: tl.stamp for name, tl in db.timelines.items()},
@@ -157,7 +168,6 @@ windows = st.one_of(st.none(), st.tuples(st.integers(0, 190), st.integers(5, 200
 
 
 class PlanDBMachine(RuleBasedStateMachine):
-
     @initialize()
     def start(self):
         self.problem = make_problem()
@@ -178,8 +188,9 @@ class PlanDBMachine(RuleBasedStateMachine):
 
     # ------------------------------------------------------------ helpers
     def pending(self):
-        placed = {id(t) for tl in self.db.timelines.values()
-                  for lane in tl.lanes for t in lane.tokens}
+        placed = {
+            id(t) for tl in self.db.timelines.values() for lane in tl.lanes for t in lane.tokens
+        }
         return [t for t in self.db.tokens if id(t) not in placed]
 
     def draw_slot(self, data, timeline):
@@ -251,6 +262,7 @@ class PlanDBMachine(RuleBasedStateMachine):
                 db.stn.add_constraint(db.stn.origin, tok.end, -INF, window[1])
             db.insert(tok, lane, pos)
             return tok, lane, pos
+
         self.attempt(change, timeline)
 
     @rule(data=st.data(), state=st.sampled_from(STATES + (None,)), d=durations)
@@ -266,6 +278,7 @@ class PlanDBMachine(RuleBasedStateMachine):
             tok = db.new_token(name, "rover", value, (d, d), state)
             db.insert(tok, lane, pos)
             return tok, lane, pos
+
         self.attempt(change, "rover")
 
     @rule(data=st.data(), slack=st.sampled_from([0, 0, 10, INF]))
@@ -295,6 +308,7 @@ class PlanDBMachine(RuleBasedStateMachine):
         def change():
             self.db.insert(tok, lane, pos)
             return tok, lane, pos
+
         self.attempt(change, tok.timeline, existing=True)
 
     @rule()
@@ -308,11 +322,14 @@ class PlanDBMachine(RuleBasedStateMachine):
         mark, snap = self.marks[i]
         self.db.undo(mark)
         assert_same(snapshot(self.db), snap)
-        del self.marks[i + 1:]  # newer marks die; this one stays valid
+        del self.marks[i + 1 :]  # newer marks die; this one stays valid
 
-    @rule(key=st.sampled_from(["g0", "g1", "c#taken", "x"]),
-          value=st.one_of(st.integers(-5, 5),
-                          st.tuples(st.integers(0, 3), st.sampled_from(["rover", "arm"]))))
+    @rule(
+        key=st.sampled_from(["g0", "g1", "c#taken", "x"]),
+        value=st.one_of(
+            st.integers(-5, 5), st.tuples(st.integers(0, 3), st.sampled_from(["rover", "arm"]))
+        ),
+    )
     def decide(self, key, value):
         self.db.set_decision(key, value)
         assert self.db.decisions[key] == value
@@ -320,15 +337,26 @@ class PlanDBMachine(RuleBasedStateMachine):
     @rule(data=st.data())
     def set_open_goals(self, data):
         masters = [None] + list(self.db.tokens)
-        goals = data.draw(st.lists(st.tuples(st.sampled_from(GOALS), st.sampled_from(masters),
-                                             st.booleans()), max_size=3), label="open goals")
+        goals = data.draw(
+            st.lists(
+                st.tuples(st.sampled_from(GOALS), st.sampled_from(masters), st.booleans()),
+                max_size=3,
+            ),
+            label="open goals",
+        )
         value = tuple(OpenGoal(g, m, r) for g, m, r in goals)
         self.db.set_open_goals(value)
         assert self.db.open_goals == value
 
-    @rule(reasons=st.lists(st.tuples(st.sampled_from(["g0", "g1", "g2"]),
-                                     st.sampled_from([Failed(), NoOption(), NotTried()])),
-                           max_size=2))
+    @rule(
+        reasons=st.lists(
+            st.tuples(
+                st.sampled_from(["g0", "g1", "g2"]),
+                st.sampled_from([Failed(), NoOption(), NotTried()]),
+            ),
+            max_size=2,
+        )
+    )
     def drop(self, reasons):
         for name, why in reasons:
             self.db.add_drop(Dropped(name, (why,)))
@@ -368,8 +396,9 @@ class PlanDBMachine(RuleBasedStateMachine):
                         assert H0 <= s <= e <= H1
                         assert t.duration[0] <= e - s <= t.duration[1]
                         gap = my_travel(state, t.state)
-                        assert s >= prev_end + gap, \
+                        assert s >= prev_end + gap, (
                             f"{name}: {t.name} starts at {s}, before {prev_end} + transition {gap}"
+                        )
                         if t.state is not None:
                             state = t.state
                         prev_end = e
@@ -435,22 +464,27 @@ class PlanDBMachine(RuleBasedStateMachine):
                     fresh.insert(fresh.tokens[t.id], li, i)
         assert fresh.stn.num_timepoints == db.stn.num_timepoints
         for tp in range(db.stn.num_timepoints):
-            assert (db.stn.earliest(tp), db.stn.latest(tp)) == \
-                (fresh.stn.earliest(tp), fresh.stn.latest(tp)), \
-                f"{db.stn.name(tp)} is tighter than its sequence requires"
+            assert (db.stn.earliest(tp), db.stn.latest(tp)) == (
+                fresh.stn.earliest(tp),
+                fresh.stn.latest(tp),
+            ), f"{db.stn.name(tp)} is tighter than its sequence requires"
 
     @invariant()
     def stamps_name_contents(self):
         for name, tl in self.db.timelines.items():
             content = tuple(tuple(t.name for t in lane.tokens) for lane in tl.lanes)
             key = (name, tl.stamp)
-            assert self.stamp_content.setdefault(key, content) == content, \
+            assert self.stamp_content.setdefault(key, content) == content, (
                 f"stamp {tl.stamp} of {name} stands for {self.stamp_content[key]} and {content}"
+            )
 
 
 PlanDBMachine.TestCase.settings = settings(
-    max_examples=100, stateful_step_count=30, deadline=None,
-    suppress_health_check=[HealthCheck.too_slow, HealthCheck.filter_too_much])
+    max_examples=100,
+    stateful_step_count=30,
+    deadline=None,
+    suppress_health_check=[HealthCheck.too_slow, HealthCheck.filter_too_much],
+)
 TestPlanDBStateful = PlanDBMachine.TestCase
 
 
@@ -465,10 +499,13 @@ def _sv_problem() -> Problem:
     return p
 
 
-@pytest.mark.xfail(strict=True, reason="known limit of the PlanDB layer: insert leaves the old "
-                   "transition (initial A -> C) in the gap before y when a token in state C goes "
-                   "in front of the stateless token n; Problem therefore refuses stateless "
-                   "tokens on state variables with transitions (test below)")
+@pytest.mark.xfail(
+    strict=True,
+    reason="known limit of the PlanDB layer: insert leaves the old "
+    "transition (initial A -> C) in the gap before y when a token in state C goes "
+    "in front of the stateless token n; Problem therefore refuses stateless "
+    "tokens on state variables with transitions (test below)",
+)
 def test_stale_transition_before_stateless_run():
     db = PlanDB(_sv_problem())
     n = db.new_token("n", "sv", Value.of("wait"), (5, 5), None)
@@ -490,6 +527,7 @@ def test_problem_refuses_stateless_tokens_where_transitions_are():
     """The stale transition above cannot reach the search: a Problem refuses a
     stateless option on a state variable with transitions (and a stateless fact)."""
     from timelines import ModelError
+
     p = _sv_problem()
     with pytest.raises(ModelError, match="has transitions, so its tokens need a state"):
         p.goal(_goal("n", None, 5, (20, 25)))

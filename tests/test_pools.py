@@ -20,8 +20,11 @@ from plan_checker import check_solution
 from timelines import Goal, ModelError, Option, Problem, Status, Transitions, Value, solve
 
 HORIZON = (0, 60)
-SETTINGS = settings(max_examples=60, deadline=None,
-                    suppress_health_check=[HealthCheck.too_slow, HealthCheck.data_too_large])
+SETTINGS = settings(
+    max_examples=60,
+    deadline=None,
+    suppress_health_check=[HealthCheck.too_slow, HealthCheck.data_too_large],
+)
 POS = {"a": 0, "b": 2, "c": 5}
 
 
@@ -30,8 +33,9 @@ def fleet(n: int, resource: bool = False) -> Problem:
     p = Problem(HORIZON)
     for i in range(n):
         name = f"r{i}"
-        p.state_variable(name, initial_state="a",
-                         transitions=Transitions(lambda x, y: abs(POS[x] - POS[y])))
+        p.state_variable(
+            name, initial_state="a", transitions=Transitions(lambda x, y: abs(POS[x] - POS[y]))
+        )
         p.fact(f"{name}-anchor", name, Value.of("parked"), 0, 1, state="a")
     if resource:
         p.resource("desk", 1)
@@ -56,17 +60,26 @@ def pooled(draw: Any) -> tuple[int, bool, list[Goal]]:
                 continue
             pool = tuple(draw(st.permutations([f"r{i}" for i in range(n)])))
             pool = pool[: draw(st.integers(1, n))]
-            opts.append(Option(pool if len(pool) > 1 else pool[0], Value.of("job", g=gi),
-                               (lo, lo + draw(st.sampled_from([0, 2]))),
-                               state=draw(st.sampled_from(sorted(POS))), window=window))
+            opts.append(
+                Option(
+                    pool if len(pool) > 1 else pool[0],
+                    Value.of("job", g=gi),
+                    (lo, lo + draw(st.sampled_from([0, 2]))),
+                    state=draw(st.sampled_from(sorted(POS))),
+                    window=window,
+                )
+            )
         goals.append(Goal(f"g{gi}", tuple(opts), optional=draw(st.booleans())))
     return n, desk, goals
 
 
 def unpooled(goal: Goal) -> Goal:
     """``goal`` with each pool option listed once per timeline, in the pool's order."""
-    opts = tuple(Option(t, o.value, o.duration, state=o.state, window=o.window)
-                 for o in goal.options for t in o.timelines)
+    opts = tuple(
+        Option(t, o.value, o.duration, state=o.state, window=o.window)
+        for o in goal.options
+        for t in o.timelines
+    )
     return Goal(goal.name, opts, optional=goal.optional)
 
 
@@ -104,10 +117,13 @@ def test_a_pool_is_like_its_option_once_per_timeline(case: tuple[int, bool, list
 
 def test_the_planner_picks_a_free_timeline_of_the_pool() -> None:
     p = fleet(2)
-    p.goal(Goal("busy", (Option("r0", Value.of("job", g=0), (20, 20), state="a",
-                                window=(0, 25)),)))
-    p.goal(Goal("any", (Option(("r0", "r1"), Value.of("job", g=1), (10, 10), state="a",
-                               window=(2, 14)),)))
+    p.goal(Goal("busy", (Option("r0", Value.of("job", g=0), (20, 20), state="a", window=(0, 25)),)))
+    p.goal(
+        Goal(
+            "any",
+            (Option(("r0", "r1"), Value.of("job", g=1), (10, 10), state="a", window=(2, 14)),),
+        )
+    )
     res = solve(p, check=True)
     assert res.status is Status.SOLVED and not check_solution(p, res.solution)
     (tok,) = [t for t in res.solution.tokens() if t.name == "any"]
@@ -141,10 +157,13 @@ def test_a_stale_hint_on_a_pool_leaves_the_other_timelines_open(seed: int | None
     """The hint names a timeline of the pool that is full: the pool's other
     timelines are still tried, with ties broken at random too (``seed``)."""
     p = fleet(2)
-    p.goal(Goal("busy", (Option("r1", Value.of("job", g=0), (30, 30), state="a",
-                                window=(0, 31)),)))
-    p.goal(Goal("any", (Option(("r0", "r1"), Value.of("job", g=1), (10, 10), state="a",
-                               window=(2, 14)),)))
+    p.goal(Goal("busy", (Option("r1", Value.of("job", g=0), (30, 30), state="a", window=(0, 31)),)))
+    p.goal(
+        Goal(
+            "any",
+            (Option(("r0", "r1"), Value.of("job", g=1), (10, 10), state="a", window=(2, 14)),),
+        )
+    )
     res = solve(p, hints={"any": (0, "r1", 0, 2.0)}, seed=seed, check=True)
     assert res.status is Status.SOLVED and not check_solution(p, res.solution)
     (tok,) = [t for t in res.solution.tokens() if t.name == "any"]

@@ -28,8 +28,13 @@ def test_a_solved_day_leaves_no_resolver_generators_or_candidates_behind() -> No
     was = gc.isenabled()
     gc.disable()
     try:
-        result = solve(problem, flaw_order=DAY_FLAW_ORDER, resolver_order=DAY_RESOLVER_ORDER,
-                       improve=True, time_limit=60)
+        result = solve(
+            problem,
+            flaw_order=DAY_FLAW_ORDER,
+            resolver_order=DAY_RESOLVER_ORDER,
+            improve=True,
+            time_limit=60,
+        )
         assert result.solution is not None and result.stats.nodes > 20
         assert _left(kinds) == before
     finally:

@@ -130,8 +130,13 @@ def game(plan: Json) -> Json:
 
 def entry(start: str, end: str, what: str, where: str | None, interruptible: bool) -> Json:
     """A schedule entry."""
-    return {"start": start, "end": end, "activity": what, "location": where,
-            "interruptible": interruptible}
+    return {
+        "start": start,
+        "end": end,
+        "activity": what,
+        "location": where,
+        "interruptible": interruptible,
+    }
 
 
 def add_session(scenario: Json) -> None:
@@ -141,9 +146,17 @@ def add_session(scenario: Json) -> None:
 
 def add_game(scenario: Json) -> None:
     """A second Bingo request g2 in the games room, for u3 alone."""
-    scenario["bingo"].append({"id": "g2", "location": "games_room", "duration": 30,
-                              "reminder_duration": 2, "interested": ["u3"],
-                              "min_participants": 1, "max_participants": 1})
+    scenario["bingo"].append(
+        {
+            "id": "g2",
+            "location": "games_room",
+            "duration": 30,
+            "reminder_duration": 2,
+            "interested": ["u3"],
+            "min_participants": 1,
+            "max_participants": 1,
+        }
+    )
 
 
 def unscheduled(plan: Json, request: str, reason: str = "no slot") -> None:
@@ -167,18 +180,39 @@ def move_too_fast(sc: Json, plan: Json) -> None:
 
 
 def move_to_itself(sc: Json, plan: Json) -> None:
-    add(plan, id="a9", robot="A", kind="move", start=hm("17:00"), end=hm("17:01"),
-        **{"from": "charging_room", "to": "charging_room"})
+    add(
+        plan,
+        id="a9",
+        robot="A",
+        kind="move",
+        start=hm("17:00"),
+        end=hm("17:01"),
+        **{"from": "charging_room", "to": "charging_room"},
+    )
 
 
 def move_unreachable(sc: Json, plan: Json) -> None:
-    add(plan, id="a9", robot="A", kind="move", start=hm("17:00"), end=hm("17:10"),
-        **{"from": "charging_room", "to": "storage"})  # storage has no corridor
+    add(
+        plan,
+        id="a9",
+        robot="A",
+        kind="move",
+        start=hm("17:00"),
+        end=hm("17:10"),
+        **{"from": "charging_room", "to": "storage"},
+    )  # storage has no corridor
 
 
 def move_to_unknown_place(sc: Json, plan: Json) -> None:
-    add(plan, id="a9", robot="A", kind="move", start=hm("17:00"), end=hm("17:10"),
-        **{"from": "charging_room", "to": "attic"})
+    add(
+        plan,
+        id="a9",
+        robot="A",
+        kind="move",
+        start=hm("17:00"),
+        end=hm("17:10"),
+        **{"from": "charging_room", "to": "attic"},
+    )
 
 
 def battery_below_min(sc: Json, plan: Json) -> None:
@@ -242,8 +276,18 @@ def session_served_twice(sc: Json, plan: Json) -> None:
     session(sc)["duration"] = 15
     act(plan, "a2")["end"] = hm("10:15")
     del act(plan, "a2")["battery_after"]
-    add(plan, id="a2b", robot="A", kind="telepresence", start=hm("10:15"), end=hm("10:30"),
-        location="room_a", session="s1", user="u1", battery_after=4.5)
+    add(
+        plan,
+        id="a2b",
+        robot="A",
+        kind="telepresence",
+        start=hm("10:15"),
+        end=hm("10:30"),
+        location="room_a",
+        session="s1",
+        user="u1",
+        battery_after=4.5,
+    )
 
 
 def remind_after_game_start(sc: Json, plan: Json) -> None:
@@ -314,8 +358,15 @@ def game_in_closed_room(sc: Json, plan: Json) -> None:
 
 def two_games_one_room(sc: Json, plan: Json) -> None:
     add_game(sc)
-    plan["games"].append({"id": "g2", "start": hm("14:30"), "end": hm("15:00"),
-                          "facilitator": "B", "participants": ["u3"]})
+    plan["games"].append(
+        {
+            "id": "g2",
+            "start": hm("14:30"),
+            "end": hm("15:00"),
+            "facilitator": "B",
+            "participants": ["u3"],
+        }
+    )
 
 
 def facilitator_mismatch(sc: Json, plan: Json) -> None:
@@ -346,13 +397,29 @@ def bingo_activity_missing(sc: Json, plan: Json) -> None:
 def bingo_for_unplayed_game(sc: Json, plan: Json) -> None:
     add_game(sc)
     unscheduled(plan, "g2")
-    add(plan, id="a9", robot="A", kind="bingo", start=hm("17:00"), end=hm("17:10"),
-        location="charging_room", game="g2")
+    add(
+        plan,
+        id="a9",
+        robot="A",
+        kind="bingo",
+        start=hm("17:00"),
+        end=hm("17:10"),
+        location="charging_room",
+        game="g2",
+    )
 
 
 def second_bingo_activity(sc: Json, plan: Json) -> None:
-    add(plan, id="a9", robot="A", kind="bingo", start=hm("14:00"), end=hm("15:00"),
-        location="charging_room", game="g1")
+    add(
+        plan,
+        id="a9",
+        robot="A",
+        kind="bingo",
+        start=hm("14:00"),
+        end=hm("15:00"),
+        location="charging_room",
+        game="g1",
+    )
     strip_battery(plan, "A")
 
 
@@ -385,12 +452,35 @@ def unscheduled_twice(sc: Json, plan: Json) -> None:
 
 def user_interaction_overlap(sc: Json, plan: Json) -> None:
     # B drops by room_a to remind u1 while A's telepresence call with u1 runs.
-    add(plan, id="b0a", robot="B", kind="move", start=hm("10:00"), end=hm("10:05"),
-        **{"from": "charging_room", "to": "room_a"})
-    add(plan, id="b0b", robot="B", kind="remind", start=hm("10:10"), end=hm("10:12"),
-        location="room_a", user="u1", game="g1")
-    add(plan, id="b0c", robot="B", kind="move", start=hm("10:12"), end=hm("10:17"),
-        **{"from": "room_a", "to": "charging_room"})
+    add(
+        plan,
+        id="b0a",
+        robot="B",
+        kind="move",
+        start=hm("10:00"),
+        end=hm("10:05"),
+        **{"from": "charging_room", "to": "room_a"},
+    )
+    add(
+        plan,
+        id="b0b",
+        robot="B",
+        kind="remind",
+        start=hm("10:10"),
+        end=hm("10:12"),
+        location="room_a",
+        user="u1",
+        game="g1",
+    )
+    add(
+        plan,
+        id="b0c",
+        robot="B",
+        kind="move",
+        start=hm("10:12"),
+        end=hm("10:17"),
+        **{"from": "room_a", "to": "charging_room"},
+    )
     strip_battery(plan, "B")
 
 
@@ -619,16 +709,26 @@ def test_paper_day_with_an_empty_plan_reports_every_request() -> None:
         assert len(violations) == len(requests)
 
 
-@pytest.mark.parametrize(("plan", "rule"), [
-    ([], "bad-field"),
-    ({"activities": "nope", "games": 3, "unscheduled": {}}, "bad-field"),
-    ({"activities": [None, 5, {"id": "x"}, {"start": "soon", "end": 10}]}, "bad-field"),
-    ({"activities": [{"id": "x", "robot": "A", "kind": "move", "start": 500, "end": 510}]},
-     "bad-field"),
-    ({"games": [{"id": "g1", "start": 500, "end": 560, "participants": "u1"}],
-      "unscheduled": [7]}, "bad-field"),
-    ({"unscheduled": [{"request": "s1", "reason": None}]}, "unscheduled-reason"),
-])
+@pytest.mark.parametrize(
+    ("plan", "rule"),
+    [
+        ([], "bad-field"),
+        ({"activities": "nope", "games": 3, "unscheduled": {}}, "bad-field"),
+        ({"activities": [None, 5, {"id": "x"}, {"start": "soon", "end": 10}]}, "bad-field"),
+        (
+            {"activities": [{"id": "x", "robot": "A", "kind": "move", "start": 500, "end": 510}]},
+            "bad-field",
+        ),
+        (
+            {
+                "games": [{"id": "g1", "start": 500, "end": 560, "participants": "u1"}],
+                "unscheduled": [7],
+            },
+            "bad-field",
+        ),
+        ({"unscheduled": [{"request": "s1", "reason": None}]}, "unscheduled-reason"),
+    ],
+)
 def test_malformed_plans_are_reported_not_raised(plan: Any, rule: str) -> None:
     assert rule in rules(validate(SCENARIO, plan))
 
@@ -656,29 +756,58 @@ def test_scenario_with_a_field_missing_does_not_crash(path: tuple[str, ...]) -> 
     assert all(isinstance(v, Violation) for v in violations)
 
 
-JUNK = st.one_of(st.none(), st.booleans(), st.integers(-2000, 2000),
-                 st.floats(allow_nan=True, allow_infinity=True), st.text(max_size=6),
-                 st.sampled_from(["room_a", "storage", "cs1", "g1", "s1", "u1", "A", "12:00"]),
-                 st.lists(st.integers(), max_size=2), st.dictionaries(st.text(max_size=2),
-                                                                     st.integers(), max_size=2))
-KEYS = st.sampled_from(["id", "robot", "kind", "start", "end", "from", "to", "location",
-                        "session", "user", "game", "station", "battery_before",
-                        "earliest_start", "latest_start"])
+JUNK = st.one_of(
+    st.none(),
+    st.booleans(),
+    st.integers(-2000, 2000),
+    st.floats(allow_nan=True, allow_infinity=True),
+    st.text(max_size=6),
+    st.sampled_from(["room_a", "storage", "cs1", "g1", "s1", "u1", "A", "12:00"]),
+    st.lists(st.integers(), max_size=2),
+    st.dictionaries(st.text(max_size=2), st.integers(), max_size=2),
+)
+KEYS = st.sampled_from(
+    [
+        "id",
+        "robot",
+        "kind",
+        "start",
+        "end",
+        "from",
+        "to",
+        "location",
+        "session",
+        "user",
+        "game",
+        "station",
+        "battery_before",
+        "earliest_start",
+        "latest_start",
+    ]
+)
 
 
 @settings(max_examples=200, deadline=None)
 @given(index=st.integers(0, len(PLAN["activities"]) - 1), key=KEYS, value=JUNK)
-def test_any_corrupted_field_yields_violations_not_exceptions(index: int, key: str,
-                                                              value: Any) -> None:
+def test_any_corrupted_field_yields_violations_not_exceptions(
+    index: int, key: str, value: Any
+) -> None:
     plan = copy.deepcopy(PLAN)
     plan["activities"][index][key] = value
     violations = validate(SCENARIO, plan)
     assert all(isinstance(v, Violation) for v in violations)
 
 
-@pytest.mark.parametrize(("text", "minutes"), [
-    ("07:00", 420.0), ("9:05", 545.0), ("09:02:30", 542.5), (540, 540.0), (542.5, 542.5),
-])
+@pytest.mark.parametrize(
+    ("text", "minutes"),
+    [
+        ("07:00", 420.0),
+        ("9:05", 545.0),
+        ("09:02:30", 542.5),
+        (540, 540.0),
+        (542.5, 542.5),
+    ],
+)
 def test_parse_time(text: Any, minutes: float) -> None:
     assert parse_time(text) == pytest.approx(minutes)
 

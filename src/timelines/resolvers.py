@@ -350,9 +350,7 @@ def goal_entries(db: PlanDB, og: OpenGoal) -> Iterator[Entry]:
                 yield from _entries(db, oi, opt, timeline, unkept, plain, lo_w, hi_w)
 
 
-def _variant_windows(
-    db: PlanDB, og: OpenGoal, opt: Option
-) -> list[tuple[int, bool, float, float]]:
+def _variant_windows(db: PlanDB, og: OpenGoal, opt: Option) -> list[tuple[int, bool, float, float]]:
     """``(unkept, plain, lo, hi)`` of each variant of ``opt`` the run weighs."""
     first = 0 if db.prefer else len(opt.prefer)
     out = []

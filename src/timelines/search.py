@@ -434,13 +434,16 @@ class _Run:
         assert isinstance(flaw, GoalFlaw)
         return self._hinted_first(flaw, *hinted)
 
-    def _hinted_first(self, flaw: GoalFlaw, oi: int, timeline: str, lane: int) -> Iterator[Resolver]:
+    def _hinted_first(
+        self, flaw: GoalFlaw, oi: int, timeline: str, lane: int
+    ) -> Iterator[Resolver]:
         db, og = self.db, flaw.open
 
         def first(r: Resolver) -> bool:
-            return (
-                isinstance(r, Place)
-                and (r.option_index, r.timeline, r.lane) == (oi, timeline, lane)
+            return isinstance(r, Place) and (r.option_index, r.timeline, r.lane) == (
+                oi,
+                timeline,
+                lane,
             )
 
         yield from self._ordered(
@@ -509,9 +512,7 @@ class _Run:
                 stats.failed_resolvers += 1
                 self.failure = (res, err)
                 continue
-            if is_drop and (
-                res.open.goal.name in self.promote or len(db.drops) >= self.beat
-            ):
+            if is_drop and (res.open.goal.name in self.promote or len(db.drops) >= self.beat):
                 raise _Redropped()  # the round cannot gain any more: the rest would be wasted
             frame.mark, frame.changed = mark, res.timeline
             return True

@@ -280,4 +280,3 @@ def _what(dm: DayModel, rid: str) -> str:
             )
             return f"session {rid} ({t.user}, {wins})"
     return f"game {rid}"
-

@@ -81,8 +81,7 @@ def day_state(
     return DayState(
         time=t,
         robots={
-            r.id: _robot(r.id, now, world, held.get(r.id), r.recharge_rate)
-            for r in scenario.robots
+            r.id: _robot(r.id, now, world, held.get(r.id), r.recharge_rate) for r in scenario.robots
         },
         closed={**dict(closed), **_under_way(held)},
         reminded=_reminded(scenario, world, held, now),

@@ -74,8 +74,18 @@ def plan_day(
     collector is paused meanwhile (:func:`no_gc_pause`).
     """
     with no_gc_pause():
-        return _plan_day(scenario, time_limit, seed, flaw_order, resolver_order, hints,
-                         improve, model, fallback_overrun, optimise)
+        return _plan_day(
+            scenario,
+            time_limit,
+            seed,
+            flaw_order,
+            resolver_order,
+            hints,
+            improve,
+            model,
+            fallback_overrun,
+            optimise,
+        )
 
 
 def _plan_day(

@@ -236,9 +236,7 @@ def translate_hints(old: Problem, solution: Solution, new: Problem) -> dict[str,
     return hints
 
 
-def _same_option(
-    opt: Option, timeline: str, options: Sequence[Option], start: float
-) -> int | None:
+def _same_option(opt: Option, timeline: str, options: Sequence[Option], start: float) -> int | None:
     """The option of ``options`` like ``opt`` (value, state) open to
     ``timeline`` whose window holds ``start``, else the nearest such window."""
     best: tuple[float, int] | None = None
