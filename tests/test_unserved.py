@@ -60,7 +60,9 @@ def test_robots_that_had_room_are_named_when_the_placement_failed_further_on() -
 def test_one_robot_day_says_which_robot_had_no_room_and_when() -> None:
     data = paper()
     data["robots"] = data["robots"][:1]
-    plan = plan_day(parse_scenario(data)).plan
+    # the first plan (tp_4 and tp_6 dropped): which one request the improvement
+    # round leaves out depends on its order (since growth3, tp_2), not the text
+    plan = plan_day(parse_scenario(data), improve=False).plan
     assert validate(data, plan) == []
     reasons = {u["request"]: u["reason"] for u in plan["unscheduled"]}
     assert reasons["tp_4"] == (
@@ -75,7 +77,7 @@ def test_reasons_come_from_the_records_not_from_their_text(
     data = paper()
     data["robots"] = data["robots"][:1]
     monkeypatch.setattr(timelines.reasons.NoSlot, "describe", lambda self: "garbled")
-    plan = plan_day(parse_scenario(data)).plan
+    plan = plan_day(parse_scenario(data), improve=False).plan  # tp_4 dropped, as above
     reasons = {u["request"]: u["reason"] for u in plan["unscheduled"]}
     assert "robot A has no free 30 min in 09:30-10:00 or 13:00-13:30" in reasons["tp_4"]
 

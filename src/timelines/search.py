@@ -39,6 +39,7 @@ from dataclasses import dataclass, field
 from enum import Enum
 from typing import Any
 
+from .displace import displaced
 from .errors import DoesNotFit, SettingError, UnknownName
 from .flaws import Flaw, GoalFlaw, ReservoirFlaw, select_flaw
 from .heuristics import (
@@ -203,6 +204,11 @@ GREEDY_NODES_BASE = 64
 MAX_OVERRUN = 0.5
 
 
+#: An improvement round decides the goals its goal displaces right after it
+#: (:mod:`timelines.displace`); off: in the flaw order, as the others.
+FOLLOW_DISPLACED = True
+
+
 class _Limit(Exception):
     pass
 
@@ -266,11 +272,14 @@ class Knobs:
     placements that keep options' preferred relations (``Option.prefer``);
     ``noise``: scale each placement's and refill's detour by a random factor in
     ``[1 - noise, 1 + noise]`` (drawn from ``rng``) before ordering, so repeated
-    cheapest insertions explore.
+    cheapest insertions explore; ``follow``: goals worked on right after the
+    promoted ones (an improvement round's displaced goals,
+    :func:`timelines.displace.displaced`).
     """
 
     order: str | None = None
     demote: frozenset[str] = frozenset()
+    follow: frozenset[str] = frozenset()
     rng: random.Random | None = None
     extract: bool = True
     prefer: bool = False
@@ -292,9 +301,11 @@ def _ranking(
     horizon: tuple[int, int],
     promote: frozenset[str],
     demote: frozenset[str] = frozenset(),
+    follow: frozenset[str] = frozenset(),
 ) -> Rank:
-    """The agenda rank: promoted goals first (improvement rounds), demoted ones
-    last (the optimiser's freed goals), then the order.
+    """The agenda rank: promoted goals first (improvement rounds), then the
+    ones to follow them (the goals they displace), demoted ones last (the
+    optimiser's freed goals), then the order.
 
     Computed once per goal and run (a goal is opened again after each backtrack
     over its master); the cache holds the goal, so its id stays its own.
@@ -308,8 +319,9 @@ def _ranking(
         key = order(goal, horizon)
         if demote:
             key = (goal.name in demote, *key)
-        if promote:
-            key = (goal.name not in promote, *key)
+        if promote or follow:
+            tier = 0 if goal.name in promote else 1 if goal.name in follow else 2
+            key = (tier, *key)
         cache[id(goal)] = (goal, key)
         return key
 
@@ -352,7 +364,9 @@ class _Run:
         self.degraded = 0  # stages entered so far
         self.not_tried = not_tried  # the reason of a goal dropped untried
         self.cause = ""  # the first limit this run reached ("time", "nodes", "memory")
-        rank = _ranking(FLAW_ORDERS[cfg.flaw_order], solver.problem.horizon, promote, knobs.demote)
+        rank = _ranking(
+            FLAW_ORDERS[cfg.flaw_order], solver.problem.horizon, promote, knobs.demote, knobs.follow
+        )
         self.promote = promote  # an improvement round's goals: dropping one ends the run
         self.beat = math.inf if beat is None else beat  # as many drops also end it
         self.fresh = db is None  # a database of its own, the facts still to place
@@ -723,8 +737,9 @@ class Solver:
         promote: frozenset[str] = frozenset(),
         stages: tuple[_Stage, ...] = (),
         beat: int | None = None,
+        knobs: Knobs = _DEFAULT_KNOBS,
     ) -> tuple[Result, _Run]:
-        run = _Run(self, bounds, deadline, hints, promote, stages=stages, beat=beat)
+        run = _Run(self, bounds, deadline, hints, promote, stages=stages, beat=beat, knobs=knobs)
         result = run.result(t0)
         if result.status is Status.LIMIT and run.cause and not self.stats.stopped:
             self.stats.stopped = run.cause
@@ -798,7 +813,9 @@ class Solver:
         """Anytime improvement: serve more optional goals.
 
         For each dropped goal in turn, solve again with that goal placed before
-        the other optional goals (the best plan's decisions as hints for the
+        the other optional goals, and the goals it displaces
+        (:func:`~timelines.displace.displaced`: they hold what it needs for
+        sure) right after it (the best plan's decisions as hints for the
         rest); keep the new plan if it serves more goals.  Each round is one
         re-solve, cut short as soon as it cannot serve more: its goal dropped
         again (it is decided first, so a round that cannot place it costs a few
@@ -816,6 +833,9 @@ class Solver:
             goal = todo[0]
             tried.add(goal)
             hints = {**best.solution.hints(), **base_hints}
+            follow = (
+                displaced(self.problem, best.solution, goal) if FOLLOW_DISPLACED else frozenset()
+            )
             cand, _ = self._run(
                 t0,
                 self._default_bounds(),
@@ -823,6 +843,7 @@ class Solver:
                 hints,
                 frozenset([goal]),
                 beat=len(best.solution.dropped),
+                knobs=Knobs(follow=follow),
             )
             if (
                 cand.solved
