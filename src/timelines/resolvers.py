@@ -309,10 +309,7 @@ class Source:
     before the window opens: latest starts never fall along a lane), ``est``,
     a lower bound on any placement's earliest start there, and ``load``, a
     lower bound on any placement's load there (``first`` plus the spent
-    reservoir share, see :class:`Place`).  ``share``: the timeline's spent
-    reservoir share (:func:`spent_share`), read once per source (a source
-    lives in one plan state: its goal's resolver generator is advanced only
-    there).
+    reservoir share, see :class:`Place`).
     """
 
     option_index: int
@@ -326,7 +323,6 @@ class Source:
     first: int = -1  # -1: not read yet
     est: float = -INF
     load: float = 0.0
-    share: float = -1.0  # -1: not read yet
 
     @property
     def key(self) -> tuple[int, str, int, int]:
@@ -384,12 +380,9 @@ def _entries(
         yield Source(oi, opt, timeline, li, unkept, lo_w, hi_w, plain)
 
 
-#: A pool's spent order: the stamps it was read at, its timelines' indices by
-#: spent reservoir share, and each timeline's share (in pool order).
-_SpentOrder = tuple[tuple[int, ...], list[int], list[float]]
-
-#: Per plan database: a pool (tuple of timeline names) -> its spent order.
-_SPENT_ORDERS: WeakKeyDictionary[PlanDB, dict[tuple[str, ...], _SpentOrder]]
+#: Per plan database: a pool (tuple of timeline names) -> the stamps its order
+#: was read at, and its timelines' indices by spent reservoir share.
+_SPENT_ORDERS: WeakKeyDictionary[PlanDB, dict[tuple[str, ...], tuple[tuple[int, ...], list[int]]]]
 _SPENT_ORDERS = WeakKeyDictionary()
 
 
@@ -398,13 +391,6 @@ def spent_order(db: PlanDB, pool: tuple[str, ...]) -> list[int]:
     order (the order of their sources' rough floors, :func:`rough_floor`).
     Kept per plan database and pool under the timelines' stamps: O(pool) to
     check, O(pool log pool) when one of them changed."""
-    return spent_shares(db, pool)[1]
-
-
-def spent_shares(db: PlanDB, pool: tuple[str, ...]) -> _SpentOrder:
-    """:func:`spent_order` with the stamps it was read at and each timeline's
-    :func:`spent_share` (in pool order).  O(pool) to check, O(pool log pool)
-    when one of the timelines changed."""
     per_db = _SPENT_ORDERS.get(db)
     if per_db is None:
         per_db = _SPENT_ORDERS[db] = {}
@@ -412,11 +398,11 @@ def spent_shares(db: PlanDB, pool: tuple[str, ...]) -> _SpentOrder:
     stamps = tuple(tl.stamp for tl in states)
     hit = per_db.get(pool)
     if hit is not None and hit[0] == stamps:
-        return hit
+        return hit[1]
     shares = [spent_share(db, tl) for tl in states]
     order = sorted(range(len(pool)), key=lambda k: (shares[k], k))
-    got = per_db[pool] = (stamps, order, shares)
-    return got
+    per_db[pool] = (stamps, order)
+    return order
 
 
 @dataclass(slots=True)
@@ -438,15 +424,13 @@ class SourceGroup:
     ) -> Iterator[tuple[tuple[int, int, int, int], Source]]:
         """``(generation rank, source)`` of each source not in ``skip``, by
         spent share of the timeline (ties in pool order), lanes in order; the
-        rank sorts as :func:`goal_entries` generates; each source's ``share``
-        filled in.  O(1) per source, after the pool's order (:func:`spent_shares`)."""
+        rank sorts as :func:`goal_entries` generates.  O(1) per source, after
+        the pool's order (:func:`spent_order`)."""
         pool, oi, unkept = self.option.timelines, self.option_index, self.unkept
-        _stamps, order, shares = spent_shares(db, pool)
-        for k in order:
+        for k in spent_order(db, pool):
             name = pool[k]
             for li in range(db.timelines[name].spec.capacity):
                 src = Source(oi, self.option, name, li, unkept, self.lo, self.hi, self.plain)
-                src.share = shares[k]
                 if src.key not in skip:
                     yield (oi, k, unkept, li), src
 
@@ -568,15 +552,8 @@ def rough_floor(db: PlanDB, src: Source) -> Source:
     """Fill in ``src``'s ``est`` and ``load`` with bounds read without its lane
     (the window's start; the spent share alone), at or below what
     :func:`source_floor` reads: a floor of the floor. O(1)."""
-    src.est, src.load = src.lo, 10 * _share(db, src)
+    src.est, src.load = src.lo, 10 * spent_share(db, db.timelines[src.timeline])
     return src
-
-
-def _share(db: PlanDB, src: Source) -> float:
-    """``src``'s timeline's :func:`spent_share`, read once (``src.share``). O(1)."""
-    if src.share < 0:
-        src.share = spent_share(db, db.timelines[src.timeline])
-    return src.share
 
 
 def source_floor(db: PlanDB, src: Source) -> Source:
@@ -597,7 +574,7 @@ def source_floor(db: PlanDB, src: Source) -> Source:
     first = _first_position(db, seq, src.lo)
     est, pos = _floor_at(db, tl, seq, first, src)
     src.first, src.est = first, max(est, src.lo)
-    src.load = pos + 10 * _share(db, src)
+    src.load = pos + 10 * spent_share(db, tl)
     return src
 
 
@@ -608,7 +585,7 @@ def expand(db: PlanDB, og: OpenGoal, src: Source) -> list[Place]:
     opt, unkept, lo_w, hi_w = src.option, src.unkept, src.lo, src.hi
     tl = db.timelines[src.timeline]
     dmin = opt.duration[0]
-    spent = _share(db, src)
+    spent = spent_share(db, tl)
     earliest, latest = db.stn.earliest, db.stn.latest
     moves = tl.spec.transitions is not None
     state = opt.state
