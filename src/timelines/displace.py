@@ -13,7 +13,7 @@ here knows any domain.
 
 from __future__ import annotations
 
-from .problem import Goal, Problem
+from .problem import Goal, Problem, walk_goals
 from .solution import Solution
 
 
@@ -46,13 +46,7 @@ def needed_timelines(goal: Goal) -> set[str]:
     timeline when it has one only, and its subgoals' one timeline (subgoals of
     subgoals too). O(options x subgoal tree)."""
     needed: set[str] = set()
-    todo = [goal]
-    seen: set[int] = set()
-    while todo:
-        g = todo.pop()
-        if id(g) in seen:
-            continue
-        seen.add(id(g))
+    for g in walk_goals([goal], candidates=False):
         for opt in g.options:
             if len(opt.timelines) == 1:
                 needed.add(opt.timelines[0])
@@ -60,7 +54,6 @@ def needed_timelines(goal: Goal) -> set[str]:
                 one = _single(sub)
                 if one is not None:
                     needed.add(one)
-                todo.append(sub)
     return needed
 
 

@@ -32,7 +32,7 @@ from dataclasses import dataclass
 from typing import Any
 
 from .plan import DBMark, PlanDB, prev_state
-from .problem import Choose, Goal, Problem, TimelineSpec
+from .problem import Choose, Goal, Problem, TimelineSpec, walk_goals
 from .resolvers import taken_key
 from .search import Knobs, Result, Solver, Status, _Run
 from .solution import PlannedToken, Solution, extract
@@ -365,20 +365,13 @@ def _placed_on_transitions(problem: Problem, sol: Solution) -> list[tuple[str, A
 
 
 def _choices(problem: Problem) -> dict[str, Choose]:
-    """Every choice the problem's goals may open, by name. O(goal tree)."""
+    """Every choice the problem's goals may open, by name (the first one found
+    of a name). O(goal tree)."""
     found: dict[str, Choose] = {}
-    todo: list[Goal] = list(problem.goals)
-    seen: set[int] = set()
-    while todo:
-        g = todo.pop()
-        if id(g) in seen:
-            continue
-        seen.add(id(g))
+    for g in walk_goals(problem.goals):
         for opt in g.options:
-            todo.extend(opt.subgoals)
             if opt.choose is not None:
                 found.setdefault(opt.choose.name, opt.choose)
-                todo.extend(sub for _, bundle in opt.choose.candidates for sub in bundle)
     return found
 
 

@@ -13,7 +13,7 @@ Time is integer (the caller's unit, e.g. seconds); ``math.inf`` means unbounded.
 from __future__ import annotations
 
 import math
-from collections.abc import Callable, Hashable, Sequence
+from collections.abc import Callable, Hashable, Iterable, Iterator, Sequence
 from dataclasses import dataclass, field
 from typing import TYPE_CHECKING, Any
 
@@ -382,6 +382,16 @@ class Problem:
         old, self.facts[i] = self.facts[i], new
         return old
 
+    def goal_tree(self) -> Iterator[Goal]:
+        """Every goal object the problem may post, once each: its goals, their
+        subgoals and choice candidates' bundles, and the reservoir producers'
+        subgoals (:func:`walk_goals`). O(goal tree)."""
+        roots: list[Goal] = list(self.goals)
+        for spec in self.timelines.values():
+            if spec.reservoir is not None:
+                roots.extend(sub for opt in spec.reservoir.producers for sub in opt.subgoals)
+        return walk_goals(roots)
+
     def goal_named(self, name: str) -> Goal:
         """The top-level goal called ``name``."""
         return self.goals[self._goal_index(name)]
@@ -568,6 +578,24 @@ class Problem:
                 )
             self._need_timeline(timeline, f"goal {goal.name!r}")
             self._need_state(timeline, opt.state, f"goal {goal.name!r}")
+
+
+def walk_goals(roots: Iterable[Goal], *, candidates: bool = True) -> Iterator[Goal]:
+    """Each goal of ``roots`` and, below it, its options' subgoals (and, with
+    ``candidates``, every choice candidate's bundle), each goal object once,
+    depth first. O(goals in the tree)."""
+    todo = list(roots)
+    seen: set[int] = set()
+    while todo:
+        g = todo.pop()
+        if id(g) in seen:
+            continue
+        seen.add(id(g))
+        yield g
+        for opt in g.options:
+            todo.extend(opt.subgoals)
+            if candidates and opt.choose is not None:
+                todo.extend(sub for _, bundle in opt.choose.candidates for sub in bundle)
 
 
 def _some(items: Sequence[Goal] | Sequence[Fact], n: int = 5) -> str:

@@ -858,22 +858,8 @@ class Solver:
 def goal_tree_size(problem: Problem) -> int:
     """How many goals ``problem`` may post: its goals, their subgoals, every
     choice candidate's bundle and the refills' subgoals (each goal object
-    once). O(size of the goal tree)."""
-    todo: list[Goal] = list(problem.goals)
-    for spec in problem.timelines.values():
-        if spec.reservoir is not None:
-            todo.extend(sub for opt in spec.reservoir.producers for sub in opt.subgoals)
-    seen: set[int] = set()
-    while todo:
-        g = todo.pop()
-        if id(g) in seen:
-            continue
-        seen.add(id(g))
-        for opt in g.options:
-            todo.extend(opt.subgoals)
-            if opt.choose is not None:
-                todo.extend(sub for _, bundle in opt.choose.candidates for sub in bundle)
-    return len(seen)
+    once, :meth:`Problem.goal_tree`). O(size of the goal tree)."""
+    return sum(1 for _ in problem.goal_tree())
 
 
 def solve(problem: Problem, **options: Any) -> Result:

@@ -21,7 +21,7 @@ from typing import Any
 
 from .errors import UnknownName
 from .plan import INF, PlanDB, TimelineState, Token, prev_state
-from .problem import Choose, Problem, Value
+from .problem import Problem, Value
 from .reasons import Dropped
 from .reservoir import steps
 from .stn import STN
@@ -147,23 +147,10 @@ class Solution:
 
 
 def _choice_names(problem: Problem) -> set[str]:
-    names: set[str] = set()
-    todo, seen = list(problem.goals), set()
-    for spec in problem.timelines.values():
-        if spec.reservoir is not None:
-            todo.extend(sub for opt in spec.reservoir.producers for sub in opt.subgoals)
-    while todo:
-        g = todo.pop()
-        if id(g) in seen:
-            continue
-        seen.add(id(g))
-        for opt in g.options:
-            todo.extend(opt.subgoals)
-            ch: Choose | None = opt.choose
-            if ch is not None:
-                names.add(ch.name)
-                todo.extend(sub for _, bundle in ch.candidates for sub in bundle)
-    return names
+    """The names of every choice the problem's goals may open. O(goal tree)."""
+    return {
+        opt.choose.name for g in problem.goal_tree() for opt in g.options if opt.choose is not None
+    }
 
 
 def extract(db: PlanDB) -> Solution:
