@@ -79,6 +79,16 @@ class GaveUp(Exception):
     """No plan at all, not even the fallback: a message for the user, exit 5."""
 
 
+#: The engine name of our own planner (``--engine``; ``domain.peers.OURS``).
+OURS = "timelines"
+
+
+def is_peer(engine: str) -> bool:
+    """Whether ``--engine NAME[:ENCODING]`` names a peer, not ours: what
+    ``domain.peers.parse_engine`` reads, without importing the peers (start-up)."""
+    return engine.partition(":")[0].strip().lower() != OURS
+
+
 def load(path: str) -> Scenario:
     """The scenario at ``path``; a file that cannot be used is bad input."""
     return load_with_data(path)[1]

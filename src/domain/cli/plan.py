@@ -26,6 +26,7 @@ from .common import (
     GaveUp,
     InputError,
     check_out,
+    is_peer,
     load_with_data,
     write_out,
 )
@@ -151,7 +152,7 @@ def run(args: argparse.Namespace) -> int:
     """
     budget = Budget(args.time_limit, getattr(args, "started", None))
     _check_args(args)
-    if args.engine.split(":")[0].strip().lower() != "timelines":
+    if is_peer(args.engine):
         return _run_peer(args, load_with_data(args.scenario)[1])
     try:
         with budget.enforced():

@@ -7,7 +7,7 @@ import json
 from pathlib import Path
 from typing import Any
 
-from .common import EXIT_BUG, EXIT_OK, EXIT_PARTIAL, InputError, check_out, load, write_out
+from .common import EXIT_BUG, EXIT_OK, EXIT_PARTIAL, InputError, check_out, is_peer, load, write_out
 
 _EPILOG = """\
 disturbances (times HH:MM):
@@ -103,7 +103,7 @@ def run(args: argparse.Namespace) -> int:
         raise InputError(str(err)) from err
     settings = Settings(time_limit=args.time_limit)
     day = _adopt(scenario, args.plan) if args.plan else None
-    if _is_peer(args.engine):
+    if is_peer(args.engine):
         settings.planner = _peer_replanner(args.engine)
         if day is None:
             day = _peer_plan(args, scenario)
@@ -118,10 +118,6 @@ def run(args: argparse.Namespace) -> int:
         settings=settings,
     )
     return _finish(args, scenario, sim.trace)
-
-
-def _is_peer(engine: str) -> bool:
-    return engine.split(":")[0].strip().lower() != "timelines"
 
 
 def _peer_replanner(engine: str) -> Any:

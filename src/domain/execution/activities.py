@@ -285,12 +285,11 @@ class _Timed(Activity):
         needs to reach a charger from ``location``: the robot's own safety, so an
         activity that runs long is cut there (never before its planned length, which
         the plan has paid for).  O(stations)."""
-        sim, scenario = self.ctx.sim, self.ctx.env.scenario
+        sim = self.ctx.sim
         rate = sim.rate(self.kind)
         if rate <= 0:
             return math.inf
-        metres = min(scenario.travel_distance(location, st.location) for st in scenario.stations)
-        keep = sim.spec.battery_min + metres / sim.spec.speed * sim.spec.consumption["move"]
+        keep = sim.spec.battery_min + self.ctx.env.scenario.charger_reserve(sim.spec, location)
         return math.floor(max(0.0, sim.battery - keep) / rate + EPS)
 
     def _settle(self, t: int) -> None:

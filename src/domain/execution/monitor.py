@@ -73,13 +73,6 @@ def effect(world: WorldState, act: Mapping[str, Any]) -> str:
     return ""
 
 
-def charger_reserve(scenario: Scenario, robot: str, location: str) -> float:
-    """Volts the robot needs at ``location`` to reach the nearest charging station."""
-    r = scenario.robot(robot)
-    metres = min(scenario.travel_distance(location, st.location) for st in scenario.stations)
-    return metres / r.speed * r.consumption.get("move", 0.0)
-
-
 def battery_shortfall(
     scenario: Scenario,
     robot: str,
@@ -105,7 +98,7 @@ def battery_shortfall(
         if "battery_after" not in act:
             continue
         where = act["to"] if act["kind"] == "move" else act["location"]
-        need = r.battery_min + charger_reserve(scenario, robot, where)
+        need = r.battery_min + scenario.charger_reserve(r, where)
         level = act["battery_after"] + delta
         if level < need - BATTERY_TOLERANCE - EPS:
             return (

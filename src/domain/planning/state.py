@@ -177,13 +177,6 @@ def free_battery(robot: Robot, now: RobotNow, time: float) -> float:
     return now.battery - rate * (now.busy_until - time)
 
 
-def charger_reserve(scenario: Scenario, robot: Robot, location: str) -> float:
-    """The battery ``robot`` needs to drive from ``location`` to the nearest charger
-    (``math.inf`` when no corridor path leads to one)."""
-    meters = min(scenario.travel_distance(location, st.location) for st in scenario.stations)
-    return meters / robot.speed * robot.consumption["move"]
-
-
 def out_robots(scenario: Scenario, state: DayState) -> dict[str, str]:
     """Robot id -> why it is out of the rest of the day: not alive, or stranded
     (it cannot reach a charger with its battery).  ``scenario`` should already
@@ -195,7 +188,7 @@ def out_robots(scenario: Scenario, state: DayState) -> dict[str, str]:
             out[r.id] = f"robot {r.id} is out for the day"
             continue
         battery = free_battery(r, now, state.time)
-        need = r.battery_min + charger_reserve(scenario, r, now.location)
+        need = r.battery_min + scenario.charger_reserve(r, now.location)
         if math.isinf(need):
             out[r.id] = f"robot {r.id} at {now.location}: no open corridor leads to a charger"
         elif battery < need - EPS:

@@ -186,6 +186,13 @@ class Scenario:
             raise KeyError(f"unknown location {b!r}")
         return row.get(b, math.inf)
 
+    def charger_reserve(self, robot: Robot, location: str) -> float:
+        """The battery ``robot`` needs to drive from ``location`` to the nearest
+        charging station (``math.inf`` when no corridor path leads to one).
+        O(stations) once the distances from ``location`` are known."""
+        metres = min(self.travel_distance(location, st.location) for st in self.stations)
+        return metres / robot.speed * robot.consumption["move"]
+
     def corridor_graph(self) -> nx.Graph:
         """A fresh undirected networkx graph of the corridors (edge attribute ``meters``)."""
         return corridor_graph(self.locations, self.distances)
