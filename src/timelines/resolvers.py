@@ -753,7 +753,7 @@ def reservoir_resolvers(db: PlanDB, flaw: ReservoirFlaw) -> Iterator[Resolver]:
     assert res is not None
     seq = tl.lanes[0].tokens
     n = len(seq)
-    yield from _extensions(v, res, seq, n)
+    yield from _extensions(db, v, res, seq, n)
     later: list[Produce] = []  # refills whose drive runs short: they need another before them
     for pos in range(v.step.index, -1, -1):
         gap = _Gap(
@@ -761,9 +761,15 @@ def reservoir_resolvers(db: PlanDB, flaw: ReservoirFlaw) -> Iterator[Resolver]:
         )
         headroom = _headroom(res, v, pos)
         alike: dict[tuple[Any, ...], tuple[bool, float, tuple[int, ...]]] = {}
+        spans: dict[Hashable | None, tuple[float, float] | None] = {}
         for opt in res.producers:
             if _next_to_refill(seq, pos, opt):
                 continue
+            if opt.state not in spans:
+                spans[opt.state] = _gap_span(db, tl, seq, pos, opt.state)
+            span = spans[opt.state]
+            if span is None:
+                continue  # a transition it needs is not allowed
             # producers alike here (state, duration bounds, rate: e.g. the
             # stations of one charging room) share the work of the gap
             like = (opt.state, opt.duration, res.rate(opt.value))
@@ -771,7 +777,10 @@ def reservoir_resolvers(db: PlanDB, flaw: ReservoirFlaw) -> Iterator[Resolver]:
             if got is None:
                 got = alike[like] = _refill_here(db, tl, res, opt, v, gap, headroom)
             short, detour, lengths = got
+            lo, hi = _in_window(span, opt)
             for dur in lengths:
+                if lo + dur > hi:
+                    continue  # no time for it there: inserting it would be inconsistent
                 if short:
                     later.append(
                         Produce(
@@ -781,6 +790,35 @@ def reservoir_resolvers(db: PlanDB, flaw: ReservoirFlaw) -> Iterator[Resolver]:
                 else:
                     yield Produce(v.timeline, opt, pos, dur, score=-pos, detour=detour, violation=v)
     yield from later
+
+
+def _gap_span(
+    db: PlanDB, tl: TimelineState, seq: list[Token], pos: int, state: Hashable | None
+) -> tuple[float, float] | None:
+    """Bounds on a token needing ``state`` inserted at ``pos`` of ``seq``: its
+    earliest start and latest end as the plan stands (the neighbours' bounds
+    and the transitions into and out of it), ``None`` if a transition it needs
+    is not allowed.  Any duration above ``latest - earliest`` would close a
+    negative cycle through the neighbours, so it need not be tried. O(1)."""
+    nxt = seq[pos] if pos < len(seq) else None
+    into, out = 0, 0
+    if tl.spec.transitions is not None:
+        got = _moves(db, tl, seq, pos, state, nxt)
+        if got is None:
+            return None
+        into, out, _detour = got
+    est = (db.stn.earliest(seq[pos - 1].end) if pos > 0 else db.h0) + into
+    lft = (db.stn.latest(nxt.start) if nxt is not None else db.h1) - out
+    return est, lft
+
+
+def _in_window(span: tuple[float, float], opt: Option) -> tuple[float, float]:
+    """``span`` cut to ``opt``'s window (start at or after its start, end at
+    or before its end)."""
+    lo, hi = span
+    if opt.window is not None:
+        lo, hi = max(lo, opt.window[0]), min(hi, opt.window[1])
+    return lo, hi
 
 
 def _refill_here(
@@ -804,7 +842,12 @@ def _refill_here(
     return short, detour, tuple(_refill_lengths(res, opt, v, gap, headroom))
 
 
-def _extensions(v: Violation, res: Reservoir, seq: list[Token], n: int) -> Iterator[Extend]:
+def _extensions(
+    db: PlanDB, v: Violation, res: Reservoir, seq: list[Token], n: int
+) -> Iterator[Extend]:
+    """The refills before the shortfall lengthened by what the deficit needs,
+    latest first; not one that has no time to last that long as the plan
+    stands (its latest end less its earliest start)."""
     after = {id(st.token): st.after for st in v.steps if st.token is not None}
     for p in range(v.step.index - 1, -1, -1):
         tok = seq[p]
@@ -817,8 +860,15 @@ def _extensions(v: Violation, res: Reservoir, seq: list[Token], n: int) -> Itera
         extra = max(math.ceil(min(v.deficit, room) / rate - 1e-9), 1)
         longest = tok.option.duration[1] if tok.option is not None else INF
         duration = min(int(tok.duration[0]) + extra, longest)
-        if duration > tok.duration[0]:
+        if tok.duration[0] < duration <= _longest_in_time(db, tok):
             yield Extend(v.timeline, tok, int(duration), v, score=-(n + 1 + p))
+
+
+def _longest_in_time(db: PlanDB, tok: Token) -> float:
+    """A bound on how long ``tok`` can last as the plan stands: its latest end
+    less its earliest start (any longer closes a negative cycle through the
+    origin). O(1)."""
+    return db.stn.latest(tok.end) - db.stn.earliest(tok.start)
 
 
 def _next_to_refill(seq: list[Token], pos: int, opt: Option) -> bool:

@@ -524,7 +524,9 @@ class _Run:
             except (Inconsistent, DoesNotFit) as err:
                 db.undo(mark)
                 stats.failed_resolvers += 1
-                self.failure = (res, err)
+                # without its traceback: the frames in it hold this node's
+                # resolver generator, which would outlive the run as garbage
+                self.failure = (res, err.with_traceback(None))
                 continue
             if is_drop and (res.open.goal.name in self.promote or len(db.drops) >= self.beat):
                 raise _Redropped()  # the round cannot gain any more: the rest would be wasted
