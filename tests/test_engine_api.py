@@ -151,6 +151,21 @@ def test_remove_and_replace_goals_and_facts() -> None:
     assert span(solved(p), "a") == (0, 7)
 
 
+def test_goal_named_follows_additions_removals_and_replacements() -> None:
+    """The name index behind ``goal_named`` is kept by goal/remove_goal/replace_goal."""
+    p = two_machines()
+    a = p.goal(job("a", "m1", (5, 5)))
+    assert p.goal_named("a") is a
+    new_a = job("a", "m1", (7, 7))
+    p.replace_goal(new_a)
+    assert p.goal_named("a") is new_a
+    p.remove_goal("a")
+    with pytest.raises(UnknownName, match="no goal named 'a'"):
+        p.goal_named("a")
+    again = p.goal(job("a", "m2", (1, 1)))
+    assert p.goal_named("a") is again
+
+
 def test_removing_what_a_relation_names_is_refused() -> None:
     p = two_machines()
     p.fact("f", "m1", Value.of("busy"), 0, 1)

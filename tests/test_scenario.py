@@ -103,6 +103,16 @@ def test_paper_day_counts(paper: Scenario) -> None:
     assert paper.horizon == Window(420.0, 1140.0)
 
 
+def test_requests_by_id(paper: Scenario) -> None:
+    for t in paper.telepresence:
+        assert paper.session(t.id) is t and paper.request(t.id) is t
+    for g in paper.bingo:
+        assert paper.game(g.id) is g and paper.request(g.id) is g
+    assert paper.request("no such request") is None
+    with pytest.raises(KeyError):
+        paper.game(paper.telepresence[0].id)  # a session is not a game
+
+
 def test_paper_day_values(paper: Scenario) -> None:
     robot_a = paper.robot("A")
     assert robot_a.battery == 10.0 and robot_a.battery_max == 20.0

@@ -289,7 +289,7 @@ class Problem:
         self.facts: list[Fact] = []
         self.goals: list[Goal] = []
         self._fact_names: set[str] = set()
-        self._goal_names: set[str] = set()
+        self._goal_names: dict[str, Goal] = {}  # name -> the goal (kept by goal/remove/replace)
         self._checked: dict[int, object] = {}  # id -> goal/choice already checked (kept alive)
         # (timeline name or id of a pool, state) -> the timeline or pool, checked
         self._pools: dict[tuple[str | int, Hashable | None], str | tuple[str, ...]] = {}
@@ -341,7 +341,7 @@ class Problem:
         if goal.name in self._goal_names:
             raise ModelError(f"goal name {goal.name!r} used twice; give each goal its own name")
         self._check_top_goal(goal)
-        self._goal_names.add(goal.name)
+        self._goal_names[goal.name] = goal
         self.goals.append(goal)
         return goal
 
@@ -350,7 +350,7 @@ class Problem:
         """Take goal ``name`` out of the problem and return it."""
         i = self._goal_index(name)
         self._refuse_if_named(name, "goal")
-        self._goal_names.discard(name)
+        del self._goal_names[name]
         return self.goals.pop(i)
 
     def replace_goal(self, goal: Goal) -> Goal:
@@ -358,6 +358,7 @@ class Problem:
         i = self._goal_index(goal.name)
         self._check_top_goal(goal)
         old, self.goals[i] = self.goals[i], goal
+        self._goal_names[goal.name] = goal
         return old
 
     def remove_fact(self, name: str) -> Fact:
@@ -393,8 +394,11 @@ class Problem:
         return walk_goals(roots)
 
     def goal_named(self, name: str) -> Goal:
-        """The top-level goal called ``name``."""
-        return self.goals[self._goal_index(name)]
+        """The top-level goal called ``name``. O(1) (the goals added, removed
+        and replaced through :meth:`goal`, :meth:`remove_goal` and
+        :meth:`replace_goal` are indexed by name)."""
+        goal = self._goal_names.get(name)
+        return goal if goal is not None else self.goals[self._goal_index(name)]
 
     # ------------------------------------------------------------- checking
     def _goal_index(self, name: str) -> int:

@@ -393,7 +393,7 @@ class Executive:
         )
 
     def scenario_game(self, gid: str) -> Any:
-        return next(g for g in self.scenario.bingo if g.id == gid)
+        return self.scenario.game(gid)
 
     # ----------------------------------------------------------------- replan
     def replan(self, trigger: str) -> None:

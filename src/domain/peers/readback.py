@@ -50,7 +50,7 @@ def _activity(day: Day, step: PlanStep) -> dict[str, Any] | None:
     act: dict[str, Any]
     if step.action.startswith("play-"):
         game = n.ident("game", step.action[len("play-") :])
-        location = next(g.location for g in day.scenario.bingo if g.id == game)
+        location = day.scenario.game(game).location
         act = {"kind": "bingo", "robot": n.ident("robot", step.args[0]), "game": game}
         act["location"] = location
     elif step.action in _FIELDS:

@@ -136,9 +136,7 @@ def _who(timeline: str) -> str:
 
 
 def _request(model: DayModel, rid: str) -> Telepresence | Bingo | None:
-    s = model.scenario
-    requests: list[Telepresence | Bingo] = [*s.telepresence, *s.bingo]
-    return next((r for r in requests if r.id == rid), None)
+    return model.scenario.request(rid)
 
 
 def _kind(request: Any) -> str:

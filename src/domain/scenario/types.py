@@ -205,6 +205,19 @@ class Scenario:
         """The robot with id ``rid``."""
         return self._index("robots", self.robots)[rid]
 
+    def session(self, sid: str) -> Telepresence:
+        """The telepresence session with id ``sid``. O(1) after the first call."""
+        return self._index("telepresence", self.telepresence)[sid]
+
+    def game(self, gid: str) -> Bingo:
+        """The Bingo game with id ``gid``. O(1) after the first call."""
+        return self._index("bingo", self.bingo)[gid]
+
+    def request(self, rid: str) -> Telepresence | Bingo | None:
+        """The session or game with id ``rid`` (``None`` if there is none)."""
+        found = self._index("telepresence", self.telepresence).get(rid)
+        return found if found is not None else self._index("bingo", self.bingo).get(rid)
+
     def room_info(self, loc: str) -> RoomInfo | None:
         """Availability info of room ``loc``, or ``None`` if the room has none."""
         return self._index("rooms", self.rooms).get(loc)

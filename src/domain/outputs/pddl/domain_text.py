@@ -285,7 +285,7 @@ def play_action(game_name: str) -> str:
 def _play(day: Day, game_id: str) -> str:
     """Easy: one action per game, its room and fixed players written in as constants."""
     n = day.names
-    game = next(g for g in day.scenario.bingo if g.id == game_id)
+    game = day.scenario.game(game_id)
     g, loc = n("game", game.id), n("location", game.location)
     a = _Action(play_action(g), "?r - robot", f"(= ?duration (game-duration {g}))")
     a.conditions += [

@@ -54,8 +54,8 @@ def _rate(scenario: Scenario, robot: str, kind: str) -> float:
 def _spec_minutes(scenario: Scenario, act: Mapping[str, Any]) -> float:
     """How long the export lets an activity last (its request's duration)."""
     if act["kind"] == "telepresence":
-        return next(t.duration for t in scenario.telepresence if t.id == act["session"])
-    game = next(g for g in scenario.bingo if g.id == act["game"])
+        return scenario.session(act["session"]).duration
+    game = scenario.game(act["game"])
     return game.reminder_duration if act["kind"] == "remind" else game.duration
 
 
@@ -112,10 +112,10 @@ def _interaction(day: Day, act: Mapping[str, Any], start: float) -> list[PlanSte
     s, n = day.scenario, day.names
     r, loc = n("robot", act["robot"]), n("location", act["location"])
     if act["kind"] == "telepresence":
-        session = next(t for t in s.telepresence if t.id == act["session"])
+        session = s.session(act["session"])
         args = (r, n("session", session.id), n("user", session.user), loc)
         return [PlanStep(start, "telepresence", args, day.length(session.duration))]
-    game = next(g for g in s.bingo if g.id == act["game"])
+    game = s.game(act["game"])
     args = (r, n("user", act["user"]), n("game", game.id), loc)
     return [PlanStep(start, "remind", args, day.length(game.reminder_duration))]
 
@@ -147,7 +147,7 @@ def _game(
     day: Day, act: Mapping[str, Any], start: float, played: Mapping[str, Any]
 ) -> list[PlanStep]:
     s, n = day.scenario, day.names
-    game = next(g for g in s.bingo if g.id == act["game"])
+    game = s.game(act["game"])
     g, length = n("game", game.id), day.length(game.duration)
     players = list(played.get(game.id, {}).get("participants", []))
     if day.integer:
@@ -204,9 +204,7 @@ def _resources(day: Day, step: PlanStep) -> list[str]:
     elif step.action.startswith("play-"):
         game = day.names.ident("game", step.action[len("play-") :])
         held += [day.names("user", u) for u in day.players.get(game, ())]
-        held.append(
-            next(day.names("location", g.location) for g in day.scenario.bingo if g.id == game)
-        )
+        held.append(day.names("location", day.scenario.game(game).location))
     return held
 
 
