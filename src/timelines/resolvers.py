@@ -28,7 +28,7 @@ from weakref import WeakKeyDictionary
 from .errors import DoesNotFit
 from .flaws import ChoiceFlaw, Flaw, GoalFlaw, ReservoirFlaw
 from .plan import INF, OpenChoice, OpenGoal, PlanDB, TimelineState, Token, prev_state
-from .problem import Option, Relate, Reservoir
+from .problem import Goal, Option, Relate, Reservoir
 from .reasons import Dropped, Failed, NoOption, NoSlot, Reason, WindowTooShort
 from .reservoir import EPS, Step, Violation, cached_steps, shortfall
 
@@ -76,6 +76,12 @@ class Place:
 
     def apply(self, db: PlanDB) -> None:
         goal, opt = self.open.goal, self.option
+        blocked = _subgoal_without_room(db, opt, self.est, self.lft)
+        if blocked is not None:
+            raise DoesNotFit(
+                f"{blocked.name} would find no room on its timelines while {goal.name} "
+                f"runs on {self.timeline} (between {self.est:g} and {self.lft:g})"
+            )
         tok = db.new_token(
             goal.name, self.timeline, opt.value, opt.duration, opt.state, goal=goal.name, option=opt
         )
@@ -95,6 +101,67 @@ class Place:
 
     def describe(self) -> str:
         return f"place {self.open.goal.name} on {self.timeline} at position {self.pos}"
+
+
+#: Relations that hold a token inside its target's interval.
+_INSIDE = frozenset({"equals", "during", "starts", "ends"})
+
+
+def _subgoal_without_room(db: PlanDB, opt: Option, lo: float, hi: float) -> Goal | None:
+    """A subgoal of ``opt`` that could not be placed whatever the search does
+    next, were ``opt`` placed to start at or after ``lo`` and end by ``hi``:
+    each of its options is held inside its master (``equals``, ``during``,
+    ``starts``, ``ends``), and no lane of its timelines has a gap there long
+    enough (the neighbours' bounds only tighten deeper in the search).  An
+    option tied to its master otherwise may fit anywhere: it is not ruled out.
+    O(subgoals x options x lanes x (log n + the gaps between lo and hi))."""
+    for sub in opt.subgoals:
+        if sub.options and not any(_may_fit(db, o, lo, hi, opt.duration[0]) for o in sub.options):
+            return sub
+    return None
+
+
+def _may_fit(db: PlanDB, opt: Option, lo: float, hi: float, master_min: float) -> bool:
+    """Whether ``opt`` (a subgoal's option) may still fit inside a master
+    that starts at or after ``lo`` and ends by ``hi`` (and lasts at least
+    ``master_min``): True unless it is held inside the master and no lane of
+    its timelines has room for it there."""
+    kinds = {r.kind for r in opt.relations if r.target == "master"}
+    if not kinds & _INSIDE:
+        return True
+    need = max(opt.duration[0], master_min) if "equals" in kinds else opt.duration[0]
+    if opt.window is not None:
+        lo, hi = max(lo, opt.window[0]), min(hi, opt.window[1])
+    if lo + need > hi:
+        return False
+    for name in opt.timelines:
+        tl = db.timelines[name]
+        for li in range(tl.spec.capacity):
+            if _lane_has_room(db, tl, li, opt.state, lo, hi, need):
+                return True
+    return False
+
+
+def _lane_has_room(
+    db: PlanDB,
+    tl: TimelineState,
+    lane: int,
+    state: Hashable | None,
+    lo: float,
+    hi: float,
+    need: float,
+) -> bool:
+    """Whether some position of ``lane`` leaves ``need`` between ``lo`` and
+    ``hi`` (the neighbours' bounds and transitions, as :func:`expand` reads them)."""
+    seq = tl.lanes[lane].tokens
+    earliest = db.stn.earliest
+    for pos in range(_first_position(db, seq, lo), len(seq) + 1):
+        if pos > 0 and earliest(seq[pos - 1].end) + need > hi:
+            return False  # earliest ends never fall along a lane
+        span = _gap_span(db, tl, seq, pos, state)
+        if span is not None and max(span[0], lo) + need <= min(span[1], hi):
+            return True
+    return False
 
 
 def finish_goal(db: PlanDB, open_goal: OpenGoal, tok: Token) -> None:
