@@ -38,18 +38,17 @@ def shortest_from(graph: Adjacency, source: str) -> dict[str, float]:
     if source not in graph:
         raise KeyError(f"unknown location {source!r}")
     best: dict[str, float] = {source: 0}  # an int 0, as networkx gives
-    done: set[str] = set()
     heap: list[tuple[float, str]] = [(0, source)]
+    pop, push, inf = heapq.heappop, heapq.heappush, math.inf
     while heap:
-        dist, node = heapq.heappop(heap)
-        if node in done:
-            continue
-        done.add(node)
+        dist, node = pop(heap)
+        if dist > best[node]:
+            continue  # settled already, by a shorter way (entries only improve strictly)
         for nxt, meters in graph[node].items():
             candidate = dist + meters
-            if nxt not in done and candidate < best.get(nxt, math.inf):
+            if candidate < best.get(nxt, inf):  # never true of a settled node: lengths >= 0
                 best[nxt] = candidate
-                heapq.heappush(heap, (candidate, nxt))
+                push(heap, (candidate, nxt))
     return best
 
 
