@@ -367,6 +367,19 @@ class PlanDBMachine(RuleBasedStateMachine):
         self.db._check()
 
     @invariant()
+    def the_stamp_clock_moves_whenever_a_stamp_changes(self):
+        """Caches kept under ``stamp_clock`` (a pool's spent order) are valid
+        while it stands: it never goes back, and no stamp changes under it."""
+        clock = self.db.stamp_clock
+        stamps = {name: tl.stamp for name, tl in self.db.timelines.items()}
+        seen = getattr(self, "seen_clock", None)
+        if seen is not None:
+            assert clock >= seen[0]
+            if clock == seen[0]:
+                assert stamps == seen[1]
+        self.seen_clock = (clock, stamps)
+
+    @invariant()
     def bookkeeping(self):
         db = self.db
         assert [t.id for t in db.tokens] == list(range(len(db.tokens)))

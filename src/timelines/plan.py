@@ -306,6 +306,13 @@ class PlanDB:
             raise ValueError("rerank: the agenda still holds open goals; undo to before them")
         self.agenda = Agenda(rank)
 
+    @property
+    def stamp_clock(self) -> int:
+        """A counter that moves whenever some timeline's stamp may have changed
+        (an insertion, an extension, or undoing one) and never repeats: a value
+        kept under it is valid while it stands. O(1)."""
+        return self._stamps
+
     # ------------------------------------------------------------------ undo
     def mark(self) -> DBMark:
         """A checkpoint. O(1)."""
@@ -337,6 +344,7 @@ class PlanDB:
         elif isinstance(rec, _Inserted):
             rec.tokens.pop(rec.pos)
             rec.timeline.stamp = rec.stamp
+            self._stamps += 1  # the clock moves on (stamps stay unique)
         elif isinstance(rec, _NewToken):
             self.tokens.pop()
         elif isinstance(rec, _Choices):
@@ -346,6 +354,7 @@ class PlanDB:
         else:
             rec.token.duration = rec.duration
             rec.timeline.stamp = rec.stamp
+            self._stamps += 1
 
     # ------------------------------------------------------ typed setters
     @property

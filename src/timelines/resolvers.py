@@ -447,29 +447,53 @@ def _entries(
         yield Source(oi, opt, timeline, li, unkept, lo_w, hi_w, plain)
 
 
-#: Per plan database: a pool (tuple of timeline names) -> the stamps its order
-#: was read at, and its timelines' indices by spent reservoir share.
-_SPENT_ORDERS: WeakKeyDictionary[PlanDB, dict[tuple[str, ...], tuple[tuple[int, ...], list[int]]]]
+@dataclass(slots=True)
+class _SpentOrder:
+    """A pool's order by spent share as last read: the stamp clock and the
+    timelines' stamps it was read at, their shares, and the order."""
+
+    clock: int
+    stamps: tuple[int, ...]
+    shares: list[float]
+    order: list[int]
+
+
+#: Per plan database: a pool (tuple of timeline names) -> its :class:`_SpentOrder`.
+_SPENT_ORDERS: WeakKeyDictionary[PlanDB, dict[tuple[str, ...], _SpentOrder]]
 _SPENT_ORDERS = WeakKeyDictionary()
 
 
 def spent_order(db: PlanDB, pool: tuple[str, ...]) -> list[int]:
     """The indices of ``pool``'s timelines by :func:`spent_share`, ties in pool
     order (the order of their sources' rough floors, :func:`rough_floor`).
-    Kept per plan database and pool under the timelines' stamps: O(pool) to
-    check, O(pool log pool) when one of them changed."""
+    Kept per plan database and pool: O(1) while the database's stamp clock
+    stands (the option groups of one goal), O(pool) to check the stamps when
+    it moved, and when some changed, their shares read again and a sort."""
     per_db = _SPENT_ORDERS.get(db)
     if per_db is None:
         per_db = _SPENT_ORDERS[db] = {}
+    clock = db.stamp_clock
+    hit = per_db.get(pool)
+    if hit is not None and hit.clock == clock:
+        return hit.order
     states = [db.timelines[name] for name in pool]
     stamps = tuple(tl.stamp for tl in states)
-    hit = per_db.get(pool)
-    if hit is not None and hit[0] == stamps:
-        return hit[1]
-    shares = [spent_share(db, tl) for tl in states]
-    order = sorted(range(len(pool)), key=lambda k: (shares[k], k))
-    per_db[pool] = (stamps, order)
-    return order
+    if hit is None:
+        shares = [spent_share(db, tl) for tl in states]
+        hit = per_db[pool] = _SpentOrder(clock, stamps, shares, _by_share(shares))
+    elif hit.stamps != stamps:
+        shares = hit.shares
+        for k, (old, new) in enumerate(zip(hit.stamps, stamps, strict=True)):
+            if old != new:
+                shares[k] = spent_share(db, states[k])
+        hit.stamps, hit.order = stamps, _by_share(shares)
+    hit.clock = clock
+    return hit.order
+
+
+def _by_share(shares: list[float]) -> list[int]:
+    """Indices by share, ties in index order (the sort is stable)."""
+    return sorted(range(len(shares)), key=shares.__getitem__)
 
 
 @dataclass(slots=True)
