@@ -168,3 +168,33 @@ def test_a_stale_hint_on_a_pool_leaves_the_other_timelines_open(seed: int | None
     assert res.status is Status.SOLVED and not check_solution(p, res.solution)
     (tok,) = [t for t in res.solution.tokens() if t.name == "any"]
     assert tok.timeline == "r0"
+
+
+def test_pool_lead_counts_the_facts_every_member_starts_with() -> None:
+    """A placement on any member starting at or after ``lo`` comes after the
+    facts every member's lane begins with before ``lo``: r0 starts with facts
+    at 0 and 30, r1 with one at 10 (then a goal's token), r2 with facts at 5
+    and 20 (two lanes: the second starts with one at 25)."""
+    from timelines.plan import PlanDB
+    from timelines.resolvers import pool_lead
+
+    p = Problem((0, 100))
+    p.resource("r0")
+    p.resource("r1")
+    p.resource("r2", capacity=2)
+    for name, tl, a in [("a", "r0", 0), ("b", "r0", 30), ("c", "r1", 10), ("d", "r2", 5)]:
+        p.fact(name, tl, Value.of("f"), a, a + 5)
+    p.fact("e", "r2", Value.of("f"), 20, 24)
+    p.fact("g", "r2", Value.of("f"), 22, 27)  # overlaps e: the second lane
+    db = PlanDB(p)
+    for fact in p.facts:
+        db.add_fact(fact)
+    pool = ("r0", "r1", "r2")
+    # lanes begin with facts starting at: r0 (0, 30), r1 (10), r2 (5, 20) and (22):
+    # every lane has one fact before lo once lo > 22, none has two
+    assert [pool_lead(db, pool, lo) for lo in (0, 10, 11, 22, 23, 100)] == [0, 0, 0, 0, 1, 1]
+    assert [pool_lead(db, ("r0",), lo) for lo in (0, 1, 30, 31)] == [0, 1, 1, 2]
+    assert [pool_lead(db, ("r2",), lo) for lo in (5, 6, 22, 23)] == [0, 0, 0, 1]
+    tok = db.new_token("x", "r1", Value.of("w"), (1, 1), None)
+    db.insert(tok, 0, 0)  # r1 now starts with a goal's token: no fact leads there
+    assert pool_lead(db, pool, 100) == 0 and pool_lead(db, ("r0",), 100) == 2

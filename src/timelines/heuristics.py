@@ -247,8 +247,8 @@ ORDER_KEYS: dict[str, Callable[[Hints | None], Key]] = {
 #: floor) thus expands every source of a hint rank before it yields one.
 #: Given a source's option, variant and hint rank, a floor never falls as the
 #: source's ``load`` rises with ``est`` fixed (its rough floor's timeline
-#: spent share, :func:`rough_floor`): a pool's sources enter the merge in that
-#: order (:func:`_merge_groups`).
+#: spent share, over the facts the whole pool leads with, :func:`rough_floor`):
+#: a pool's sources enter the merge in that order (:func:`_merge_groups`).
 Floor = Callable[[Source, int], tuple[Any, ...]]
 ORDER_FLOORS: dict[str, Floor] = {
     "earliest-finish": lambda s, hr: (False, hr, (0, 0.0), s.est + s.option.duration[0]),

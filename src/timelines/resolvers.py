@@ -390,6 +390,7 @@ class Source:
     first: int = -1  # -1: not read yet
     est: float = -INF
     load: float = 0.0
+    lead: int = 0  # facts every lane of the pool starts with before ``lo`` (see pool_lead)
 
     @property
     def key(self) -> tuple[int, str, int, int]:
@@ -450,12 +451,15 @@ def _entries(
 @dataclass(slots=True)
 class _SpentOrder:
     """A pool's order by spent share as last read: the stamp clock and the
-    timelines' stamps it was read at, their shares, and the order."""
+    timelines' stamps it was read at, their shares, the order, and the facts
+    its lanes lead with (:func:`pool_lead`)."""
 
     clock: int
     stamps: tuple[int, ...]
     shares: list[float]
     order: list[int]
+    facts: list[tuple[float, ...]]  # each timeline's leading facts (see _leading_facts)
+    leads: list[float]  # see :func:`pool_lead`
 
 
 #: Per plan database: a pool (tuple of timeline names) -> its :class:`_SpentOrder`.
@@ -469,26 +473,69 @@ def spent_order(db: PlanDB, pool: tuple[str, ...]) -> list[int]:
     Kept per plan database and pool: O(1) while the database's stamp clock
     stands (the option groups of one goal), O(pool) to check the stamps when
     it moved, and when some changed, their shares read again and a sort."""
+    return _pool_state(db, pool).order
+
+
+def pool_lead(db: PlanDB, pool: tuple[str, ...], lo: float) -> int:
+    """How many facts every lane of ``pool`` starts with before ``lo``: any
+    placement there starting at or after ``lo`` comes after them (a fact's
+    latest start is its start), so its position is at least this, whichever
+    member it is on (a robot's first token, its start, is a fact).  Kept with
+    the spent order. O(log facts)."""
+    return bisect_left(_pool_state(db, pool).leads, lo)
+
+
+def _pool_state(db: PlanDB, pool: tuple[str, ...]) -> _SpentOrder:
     per_db = _SPENT_ORDERS.get(db)
     if per_db is None:
         per_db = _SPENT_ORDERS[db] = {}
     clock = db.stamp_clock
     hit = per_db.get(pool)
     if hit is not None and hit.clock == clock:
-        return hit.order
+        return hit
     states = [db.timelines[name] for name in pool]
     stamps = tuple(tl.stamp for tl in states)
     if hit is None:
         shares = [spent_share(db, tl) for tl in states]
-        hit = per_db[pool] = _SpentOrder(clock, stamps, shares, _by_share(shares))
+        facts = [_leading_facts(db, tl) for tl in states]
+        hit = _SpentOrder(clock, stamps, shares, _by_share(shares), facts, _leads(facts))
+        per_db[pool] = hit
     elif hit.stamps != stamps:
-        shares = hit.shares
+        shares, facts, moved = hit.shares, hit.facts, False
         for k, (old, new) in enumerate(zip(hit.stamps, stamps, strict=True)):
             if old != new:
                 shares[k] = spent_share(db, states[k])
+                got = _leading_facts(db, states[k])
+                moved, facts[k] = moved or got != facts[k], got
         hit.stamps, hit.order = stamps, _by_share(shares)
+        if moved:
+            hit.leads = _leads(facts)
     hit.clock = clock
-    return hit.order
+    return hit
+
+
+def _leading_facts(db: PlanDB, tl: TimelineState) -> tuple[float, ...]:
+    """The starts of the facts every lane of ``tl`` begins with: the ``j``-th
+    is the latest start of the ``j``-th leading fact over the lanes (as far
+    as each lane has one). O(lanes x leading facts)."""
+    out: list[float] | None = None
+    for lane in tl.lanes:
+        starts = []
+        for tok in lane.tokens:
+            if not tok.fixed or (out is not None and len(starts) == len(out)):
+                break
+            starts.append(db.stn.earliest(tok.start))
+        out = starts if out is None else [max(a, b) for a, b in zip(out, starts, strict=False)]
+        if not out:
+            break
+    return tuple(out or ())
+
+
+def _leads(facts: list[tuple[float, ...]]) -> list[float]:
+    """``t[j]``: the latest start of the ``j+1``-th leading fact over every
+    timeline's (:func:`_leading_facts`): ``lo > t[j]`` puts ``j+1`` facts
+    before any placement on any of them. O(timelines x leading facts)."""
+    return [max(column) for column in zip(*facts, strict=False)] if facts else []
 
 
 def _by_share(shares: list[float]) -> list[int]:
@@ -500,7 +547,8 @@ def _by_share(shares: list[float]) -> list[int]:
 class SourceGroup:
     """The sources of one option variant (``unkept``) of a goal over its whole
     pool: one per timeline and lane, the same window.  Their rough floors
-    (:func:`rough_floor`) differ only by the timeline's spent share, so
+    (:func:`rough_floor`) differ only by the timeline's spent share (the
+    facts they lead with, :func:`pool_lead`, are the pool's), so
     :meth:`members` gives them in that order (see :func:`spent_order`)."""
 
     option_index: int
@@ -518,10 +566,12 @@ class SourceGroup:
         rank sorts as :func:`goal_entries` generates.  O(1) per source, after
         the pool's order (:func:`spent_order`)."""
         pool, oi, unkept = self.option.timelines, self.option_index, self.unkept
+        lead = pool_lead(db, pool, self.lo)
         for k in spent_order(db, pool):
             name = pool[k]
             for li in range(db.timelines[name].spec.capacity):
                 src = Source(oi, self.option, name, li, unkept, self.lo, self.hi, self.plain)
+                src.lead = lead
                 if src.key not in skip:
                     yield (oi, k, unkept, li), src
 
@@ -641,9 +691,10 @@ def _floor_at(
 
 def rough_floor(db: PlanDB, src: Source) -> Source:
     """Fill in ``src``'s ``est`` and ``load`` with bounds read without its lane
-    (the window's start; the spent share alone), at or below what
-    :func:`source_floor` reads: a floor of the floor. O(1)."""
-    src.est, src.load = src.lo, 10 * spent_share(db, db.timelines[src.timeline])
+    (the window's start; the spent share and the facts every lane of its
+    pool starts with, ``src.lead``), at or below what :func:`source_floor`
+    reads: a floor of the floor. O(1)."""
+    src.est, src.load = src.lo, src.lead + 10 * spent_share(db, db.timelines[src.timeline])
     return src
 
 
