@@ -25,7 +25,7 @@ import math
 from collections.abc import Callable, Iterator, Mapping
 from typing import Any
 
-from .flaws import GoalFlaw
+from .flaws import GoalFlaw, ReservoirFlaw
 from .plan import OpenGoal, PlanDB
 from .problem import Goal
 from .resolvers import (
@@ -40,6 +40,7 @@ from .resolvers import (
     expand,
     goal_entries,
     hinted_sources,
+    reservoir_blocks,
     rough_floor,
     source_floor,
     source_groups,
@@ -442,6 +443,22 @@ def _merge_groups(
         if not waiting:
             return
         yield heapq.heappop(waiting)[3]
+
+
+def ordered_reservoir_resolvers(
+    db: PlanDB, flaw: ReservoirFlaw, order: str, hints: Hints | None
+) -> Iterator[Resolver]:
+    """The resolvers of a reservoir flaw in exactly the order of
+    ``RESOLVER_ORDERS[order]`` over ``reservoir_resolvers`` (ties in
+    generation order), the refills of a block made only once the search reads
+    past its first (:func:`~timelines.resolvers.reservoir_blocks`): a robot
+    short of battery costs a refill per gap and kind of station, not one per
+    station.  O(blocks log blocks) to order."""
+    key = ORDER_KEYS[order](hints)
+    blocks = sorted(reservoir_blocks(db, flaw), key=lambda b: key(b[0]))
+    for head, rest in blocks:
+        yield head
+        yield from rest
 
 
 RESOLVER_ORDERS: dict[str, ResolverOrder] = {

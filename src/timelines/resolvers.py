@@ -884,19 +884,41 @@ def reservoir_resolvers(db: PlanDB, flaw: ReservoirFlaw) -> Iterator[Resolver]:
     fill up from the level it starts at (after travelling to it) — but not so
     much that the next refill would then overflow — and just long enough to
     cover the deficit plus the detour.  Never right next to a refill of the same
-    producer (that one is extended instead).  Refills whose drive there runs
-    short come last: they need another refill (or an extension) before them.
-    O(gaps x producers x lane length), the work of a gap done once per kind of
-    producer alike there (same state, duration bounds and rate).
+    producer (that one is extended instead), nor where it has no time.  Refills
+    whose drive there runs short come last: they need another refill (or an
+    extension) before them.  O(gaps x producers x lane length), the work of a
+    gap done once per kind of producer alike there (same state, duration
+    bounds and rate).  In generation order: :func:`reservoir_blocks` flattened.
     """
+    for head, rest in reservoir_blocks(db, flaw):
+        yield head
+        yield from rest
+
+
+#: Resolvers of one flaw that every order sorts alike, in generation order:
+#: the first, made at once, and an iterator over the others, made as read.
+Block = tuple[Resolver, Iterator[Resolver]]
+
+
+def reservoir_blocks(db: PlanDB, flaw: ReservoirFlaw) -> Iterator[Block]:
+    """:func:`reservoir_resolvers` in blocks: each extension alone, and the
+    new refills of one gap by a run of producers alike (consecutive in the
+    reservoir's list: same state, duration bounds and rate, e.g. the stations
+    of one charging room) together.  A block's refills differ only by producer
+    and length, so every order gives them one key (the gap's score and
+    detour): the search sorts the blocks by their first and makes a block's
+    others only if it reads on (:func:`~timelines.heuristics.ordered_reservoir_resolvers`).
+    O(extensions + gaps x runs) to make the blocks."""
     v = flaw.violation
     tl = db.timelines[v.timeline]
     res = tl.spec.reservoir
     assert res is not None
     seq = tl.lanes[0].tokens
     n = len(seq)
-    yield from _extensions(db, v, res, seq, n)
-    later: list[Produce] = []  # refills whose drive runs short: they need another before them
+    for ext in _extensions(db, v, res, seq, n):
+        yield ext, iter(())
+    runs = _alike_runs(res)
+    later: list[Block] = []  # refills whose drive runs short: they need another before them
     for pos in range(v.step.index, -1, -1):
         gap = _Gap(
             _level_before(v, pos), prev_state(seq, pos, tl), seq[pos].state if pos < n else None
@@ -904,34 +926,59 @@ def reservoir_resolvers(db: PlanDB, flaw: ReservoirFlaw) -> Iterator[Resolver]:
         headroom = _headroom(res, v, pos)
         alike: dict[tuple[Any, ...], tuple[bool, float, tuple[int, ...]]] = {}
         spans: dict[Hashable | None, tuple[float, float] | None] = {}
-        for opt in res.producers:
-            if _next_to_refill(seq, pos, opt):
-                continue
-            if opt.state not in spans:
-                spans[opt.state] = _gap_span(db, tl, seq, pos, opt.state)
-            span = spans[opt.state]
+        for like, opts in runs:
+            state = opts[0].state
+            if state not in spans:
+                spans[state] = _gap_span(db, tl, seq, pos, state)
+            span = spans[state]
             if span is None:
                 continue  # a transition it needs is not allowed
-            # producers alike here (state, duration bounds, rate: e.g. the
-            # stations of one charging room) share the work of the gap
-            like = (opt.state, opt.duration, res.rate(opt.value))
             got = alike.get(like)
             if got is None:
-                got = alike[like] = _refill_here(db, tl, res, opt, v, gap, headroom)
-            short, detour, lengths = got
-            lo, hi = _in_window(span, opt)
-            for dur in lengths:
-                if lo + dur > hi:
-                    continue  # no time for it there: inserting it would be inconsistent
-                if short:
-                    later.append(
-                        Produce(
-                            v.timeline, opt, pos, dur, 1.0 + n - pos, detour=detour, violation=v
-                        )
-                    )
+                got = alike[like] = _refill_here(db, tl, res, opts[0], v, gap, headroom)
+            members = _run_refills(v, seq, pos, opts, span, got)
+            head = next(members, None)
+            if head is not None:
+                if got[0]:
+                    later.append((head, members))
                 else:
-                    yield Produce(v.timeline, opt, pos, dur, score=-pos, detour=detour, violation=v)
+                    yield head, members
     yield from later
+
+
+def _alike_runs(res: Reservoir) -> list[tuple[tuple[Any, ...], list[Option]]]:
+    """The reservoir's producers in runs of consecutive ones alike (state,
+    duration bounds, rate), each with that shared kind. O(producers)."""
+    runs: list[tuple[tuple[Any, ...], list[Option]]] = []
+    for opt in res.producers:
+        like = (opt.state, opt.duration, res.rate(opt.value))
+        if runs and runs[-1][0] == like:
+            runs[-1][1].append(opt)
+        else:
+            runs.append((like, [opt]))
+    return runs
+
+
+def _run_refills(
+    v: Violation,
+    seq: list[Token],
+    pos: int,
+    opts: list[Option],
+    span: tuple[float, float],
+    got: tuple[bool, float, tuple[int, ...]],
+) -> Iterator[Produce]:
+    """The new refills at ``pos`` by a run of alike producers ``opts`` (the
+    gap's ``span`` and their shared :func:`_refill_here`), producers in order,
+    each with its lengths."""
+    short, detour, lengths = got
+    score: float = 1.0 + len(seq) - pos if short else -pos
+    for opt in opts:
+        if _next_to_refill(seq, pos, opt):
+            continue
+        lo, hi = _in_window(span, opt)
+        for dur in lengths:
+            if lo + dur <= hi:  # else no time for it there: it would be inconsistent
+                yield Produce(v.timeline, opt, pos, dur, score, detour=detour, violation=v)
 
 
 def _gap_span(

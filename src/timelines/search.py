@@ -49,6 +49,7 @@ from .heuristics import (
     RESOLVER_ORDERS,
     FlawOrder,
     ordered_goal_resolvers,
+    ordered_reservoir_resolvers,
 )
 from .plan import DBMark, OpenGoal, PlanDB, Rank
 from .problem import Goal, Problem
@@ -442,6 +443,8 @@ class _Run:
         needs them)."""
         if isinstance(flaw, GoalFlaw) and self.rng is None:
             return ordered_goal_resolvers(self.db, flaw, self.order_name, self.hints)
+        if isinstance(flaw, ReservoirFlaw) and self.rng is None:
+            return ordered_reservoir_resolvers(self.db, flaw, self.order_name, self.hints)
         hinted = self._hinted(flaw)
         if hinted is None:
             return iter(self._ordered(list(RESOLVERS[flaw.kind](self.db, flaw))))
