@@ -25,9 +25,6 @@ of the same fit, so a slow or loaded machine shows as all of them moving.
 Targets (from the issue): exponent of planner time <= 1.3 from the paper
 preset to the largest; the 200-resident day (``s200``) <= 1 s.
 
-The search recurses once per decision and an ``s400`` day takes ~1,000-1,500
-decisions: this script raises the recursion limit (see notes/planner-side.md).
-
     python benchmarks/scale.py [--presets paper s40 s100 s200 s400] [--seeds 1 2 3]
                                [--repeats 1] [--stat median|min] [--time-limit 120]
                                [--json FILE]
@@ -211,7 +208,6 @@ def main(argv: list[str] | None = None) -> int:
                         "hits the limit is flagged, its time is then not a solving time)")
     p.add_argument("--json", metavar="FILE", help="also write the results as JSON to FILE")
     args = p.parse_args(argv)
-    sys.setrecursionlimit(max(sys.getrecursionlimit(), 20_000))
 
     load = os.getloadavg()[0] if hasattr(os, "getloadavg") else float("nan")
     print(f"scale benchmark  {datetime.datetime.now().isoformat(timespec='seconds')}  "
