@@ -198,3 +198,27 @@ def test_pool_lead_counts_the_facts_every_member_starts_with() -> None:
     tok = db.new_token("x", "r1", Value.of("w"), (1, 1), None)
     db.insert(tok, 0, 0)  # r1 now starts with a goal's token: no fact leads there
     assert pool_lead(db, pool, 100) == 0 and pool_lead(db, ("r0",), 100) == 2
+
+
+def test_pool_ready_is_the_soonest_any_member_gets_there_after_its_leading_facts() -> None:
+    """Two rovers start with a fact at their own place (a at 0-10, b at 0-4);
+    driving costs |x - y| x 3.  After the first fact, a token at place 6 can
+    start at 10 + 0 on the one at 6, or 4 + 3 x 6 on the one at 0: 10."""
+    from timelines.plan import PlanDB
+    from timelines.resolvers import pool_lead, pool_ready
+
+    p = Problem((0, 100))
+    for name, at in (("a", 6), ("b", 0)):
+        p.state_variable(
+            name, initial_state=at, transitions=Transitions(lambda x, y: 3 * abs(x - y))
+        )
+    p.fact("a0", "a", Value.of("f"), 0, 10, state=6)
+    p.fact("b0", "b", Value.of("f"), 0, 4, state=0)
+    db = PlanDB(p)
+    for fact in p.facts:
+        db.add_fact(fact)
+    pool = ("a", "b")
+    assert pool_lead(db, pool, 0) == 0 and pool_lead(db, pool, 0, shortest=1) == 1
+    assert pool_ready(db, pool, 1, 6) == 10
+    assert pool_ready(db, pool, 1, 0) == 4  # b is there when its fact ends
+    assert pool_ready(db, pool, 1, 2) == min(10 + 12, 4 + 6)

@@ -21,7 +21,7 @@ import dataclasses
 import math
 from bisect import bisect_left
 from collections.abc import Callable, Hashable, Iterator, Mapping
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from typing import Any
 from weakref import WeakKeyDictionary
 
@@ -390,7 +390,8 @@ class Source:
     first: int = -1  # -1: not read yet
     est: float = -INF
     load: float = 0.0
-    lead: int = 0  # facts every lane of the pool starts with before ``lo`` (see pool_lead)
+    lead: int = 0  # facts every lane of the pool starts with before it can (see pool_lead)
+    ready: float = -INF  # when any lane of the pool can start it after them (pool_ready)
 
     @property
     def key(self) -> tuple[int, str, int, int]:
@@ -448,18 +449,23 @@ def _entries(
         yield Source(oi, opt, timeline, li, unkept, lo_w, hi_w, plain)
 
 
+#: A fact a lane begins with: its start, its end, and the lane's state after it.
+_Lead = tuple[float, float, Hashable | None]
+
+
 @dataclass(slots=True)
 class _SpentOrder:
     """A pool's order by spent share as last read: the stamp clock and the
     timelines' stamps it was read at, their shares, the order, and the facts
-    its lanes lead with (:func:`pool_lead`)."""
+    its lanes lead with (:func:`pool_lead`, :func:`pool_ready`)."""
 
     clock: int
     stamps: tuple[int, ...]
     shares: list[float]
     order: list[int]
-    facts: list[tuple[float, ...]]  # each timeline's leading facts (see _leading_facts)
+    facts: list[tuple[tuple[_Lead, ...], ...]]  # per timeline, per lane: its leading facts
     leads: list[float]  # see :func:`pool_lead`
+    ready: dict[tuple[int, Hashable | None], float] = field(default_factory=dict)
 
 
 #: Per plan database: a pool (tuple of timeline names) -> its :class:`_SpentOrder`.
@@ -476,13 +482,51 @@ def spent_order(db: PlanDB, pool: tuple[str, ...]) -> list[int]:
     return _pool_state(db, pool).order
 
 
-def pool_lead(db: PlanDB, pool: tuple[str, ...], lo: float) -> int:
-    """How many facts every lane of ``pool`` starts with before ``lo``: any
-    placement there starting at or after ``lo`` comes after them (a fact's
-    latest start is its start), so its position is at least this, whichever
-    member it is on (a robot's first token, its start, is a fact).  Kept with
-    the spent order. O(log facts)."""
-    return bisect_left(_pool_state(db, pool).leads, lo)
+def pool_lead(db: PlanDB, pool: tuple[str, ...], lo: float, shortest: float = 0) -> int:
+    """How many facts every lane of ``pool`` begins with that start before
+    ``lo + shortest``: a token starting at or after ``lo`` and lasting at
+    least ``shortest`` cannot end before them, so on any member it comes
+    after them (a robot's first token, its start, is a fact).  Kept with the
+    spent order. O(log facts)."""
+    return bisect_left(_pool_state(db, pool).leads, lo + shortest)
+
+
+def pool_ready(db: PlanDB, pool: tuple[str, ...], lead: int, state: Hashable | None) -> float:
+    """The earliest a token needing ``state`` can start after the first
+    ``lead`` facts of any lane of ``pool`` (``lead >= 1``): the least, over
+    the lanes, of the ``lead``-th fact's end plus the transition from the
+    lane's state then (transitions obey the triangle inequality, so no way
+    through other tokens is shorter); ``inf`` if no lane can get there.
+    Kept with the spent order per ``(lead, state)``: O(lanes) the first time,
+    over the lanes' distinct facts, O(1) after."""
+    hit = _pool_state(db, pool)
+    key = (lead, state)
+    got = hit.ready.get(key)
+    if got is None:
+        got = hit.ready[key] = _ready(db, pool, hit.facts, lead, state)
+    return got
+
+
+def _ready(
+    db: PlanDB,
+    pool: tuple[str, ...],
+    facts: list[tuple[tuple[_Lead, ...], ...]],
+    lead: int,
+    state: Hashable | None,
+) -> float:
+    best, seen = INF, set()
+    for name, lanes in zip(pool, facts, strict=True):
+        tl = db.timelines[name]
+        for lane in lanes:
+            _start, end, after = lane[lead - 1]
+            if (end, after, id(tl.spec.transitions)) in seen:
+                continue
+            seen.add((end, after, id(tl.spec.transitions)))
+            try:
+                best = min(best, end + db.setup(tl, after, state))
+            except DoesNotFit:
+                continue  # this lane cannot get there at all
+    return best
 
 
 def _pool_state(db: PlanDB, pool: tuple[str, ...]) -> _SpentOrder:
@@ -509,33 +553,34 @@ def _pool_state(db: PlanDB, pool: tuple[str, ...]) -> _SpentOrder:
                 moved, facts[k] = moved or got != facts[k], got
         hit.stamps, hit.order = stamps, _by_share(shares)
         if moved:
-            hit.leads = _leads(facts)
+            hit.leads, hit.ready = _leads(facts), {}
     hit.clock = clock
     return hit
 
 
-def _leading_facts(db: PlanDB, tl: TimelineState) -> tuple[float, ...]:
-    """The starts of the facts every lane of ``tl`` begins with: the ``j``-th
-    is the latest start of the ``j``-th leading fact over the lanes (as far
-    as each lane has one). O(lanes x leading facts)."""
-    out: list[float] | None = None
+def _leading_facts(db: PlanDB, tl: TimelineState) -> tuple[tuple[_Lead, ...], ...]:
+    """Per lane of ``tl``: the facts it begins with (start, end, the lane's
+    state after each). O(leading facts)."""
+    out = []
     for lane in tl.lanes:
-        starts = []
-        for tok in lane.tokens:
-            if not tok.fixed or (out is not None and len(starts) == len(out)):
+        facts: list[_Lead] = []
+        for pos, tok in enumerate(lane.tokens):
+            if not tok.fixed:
                 break
-            starts.append(db.stn.earliest(tok.start))
-        out = starts if out is None else [max(a, b) for a, b in zip(out, starts, strict=False)]
-        if not out:
-            break
-    return tuple(out or ())
+            after = prev_state(lane.tokens, pos + 1, tl)
+            facts.append((db.stn.earliest(tok.start), db.stn.earliest(tok.end), after))
+        out.append(tuple(facts))
+    return tuple(out)
 
 
-def _leads(facts: list[tuple[float, ...]]) -> list[float]:
+def _leads(facts: list[tuple[tuple[_Lead, ...], ...]]) -> list[float]:
     """``t[j]``: the latest start of the ``j+1``-th leading fact over every
-    timeline's (:func:`_leading_facts`): ``lo > t[j]`` puts ``j+1`` facts
-    before any placement on any of them. O(timelines x leading facts)."""
-    return [max(column) for column in zip(*facts, strict=False)] if facts else []
+    lane (as far as every lane has one): a token that cannot end by
+    ``t[j]`` comes after ``j+1`` facts on any of them. O(lanes x leading facts)."""
+    lanes = [lane for per_timeline in facts for lane in per_timeline]
+    if not lanes:
+        return []
+    return [max(f[0] for f in column) for column in zip(*lanes, strict=False)]
 
 
 def _by_share(shares: list[float]) -> list[int]:
@@ -566,12 +611,13 @@ class SourceGroup:
         rank sorts as :func:`goal_entries` generates.  O(1) per source, after
         the pool's order (:func:`spent_order`)."""
         pool, oi, unkept = self.option.timelines, self.option_index, self.unkept
-        lead = pool_lead(db, pool, self.lo)
+        lead = pool_lead(db, pool, self.lo, self.option.duration[0])
+        ready = pool_ready(db, pool, lead, self.option.state) if lead else -INF
         for k in spent_order(db, pool):
             name = pool[k]
             for li in range(db.timelines[name].spec.capacity):
                 src = Source(oi, self.option, name, li, unkept, self.lo, self.hi, self.plain)
-                src.lead = lead
+                src.lead, src.ready = lead, ready
                 if src.key not in skip:
                     yield (oi, k, unkept, li), src
 
@@ -694,7 +740,8 @@ def rough_floor(db: PlanDB, src: Source) -> Source:
     (the window's start; the spent share and the facts every lane of its
     pool starts with, ``src.lead``), at or below what :func:`source_floor`
     reads: a floor of the floor. O(1)."""
-    src.est, src.load = src.lo, src.lead + 10 * spent_share(db, db.timelines[src.timeline])
+    src.est = max(src.lo, src.ready)
+    src.load = src.lead + 10 * spent_share(db, db.timelines[src.timeline])
     return src
 
 
@@ -715,8 +762,9 @@ def source_floor(db: PlanDB, src: Source) -> Source:
     seq = tl.lanes[src.lane].tokens
     first = _first_position(db, seq, src.lo)
     est, pos = _floor_at(db, tl, seq, first, src)
-    src.first, src.est = first, max(est, src.lo)
-    src.load = pos + 10 * spent_share(db, tl)
+    # the pool's leading facts bound it too (a position before them cannot fit)
+    src.first, src.est = first, max(est, src.lo, src.ready)
+    src.load = max(pos, src.lead) + 10 * spent_share(db, tl)
     return src
 
 
