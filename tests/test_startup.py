@@ -9,6 +9,7 @@ measures the time.
 
 from __future__ import annotations
 
+import itertools
 import json
 import math
 import subprocess
@@ -24,7 +25,14 @@ from hypothesis import strategies as st
 from domain.cli import COMMANDS, build_parser
 from domain.generate import generate
 from domain.scenario import parse_scenario
-from domain.scenario.corridors import adjacency, all_pairs, components, shortest_from
+from domain.scenario.corridors import (
+    adjacency,
+    all_pairs,
+    chain_distance,
+    chains,
+    components,
+    shortest_from,
+)
 from timelines import STN
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -198,6 +206,49 @@ def test_shortest_paths_and_parts_are_networkx_s(
     assert sorted(map(sorted, components(ours))) == sorted(
         map(sorted, nx.connected_components(graph))
     )
+
+
+@st.composite
+def chained_floors(draw: st.DrawFn) -> tuple[list[str], list[tuple[str, str, float]]]:
+    """A floor made mostly of chains: random paths and rings (some sharing
+    locations), a few cross corridors, float or whole lengths."""
+    n = draw(st.integers(1, 14))
+    locations = [f"l{i}" for i in range(n)]
+    lengths = st.one_of(st.floats(min_value=0, max_value=1e3), st.integers(0, 50))
+    corridors = []
+    for _ in range(draw(st.integers(0, 3)) if n > 1 else 0):
+        run = draw(st.lists(st.sampled_from(locations), min_size=2, max_size=n, unique=True))
+        if draw(st.booleans()) and len(run) > 2:
+            run.append(run[0])  # a ring
+        corridors += [(a, b, draw(lengths)) for a, b in itertools.pairwise(run)]
+    pairs = st.tuples(st.sampled_from(locations), st.sampled_from(locations), lengths)
+    corridors += draw(st.lists(pairs, max_size=3))
+    return locations, [(a, b, m) for a, b, m in corridors if a != b]
+
+
+@settings(max_examples=300, deadline=None)
+@given(chained_floors())
+def test_distances_through_chain_ends_are_networkx_s(
+    floor: tuple[list[str], list[tuple[str, str, float]]],
+) -> None:
+    """From inside a chain, the better of its two ends (or the way along it)
+    is the shortest distance; sums in another order than a search's may
+    differ in the last bits (exact with whole lengths)."""
+    locations, corridors = floor
+    graph = nx.Graph()
+    graph.add_nodes_from(locations)
+    for a, b, m in corridors:
+        graph.add_edge(a, b, meters=m)
+    ours = adjacency(locations, corridors)
+    places = chains(ours)
+    assert set(places) <= {v for v in locations if len(ours[v]) == 2}
+    expected = dict(nx.all_pairs_dijkstra_path_length(graph, weight="meters"))
+    for a, place in places.items():
+        rows = (shortest_from(ours, place[0]), shortest_from(ours, place[2]))
+        for b in locations:
+            got = chain_distance(place, b, places.get(b), rows) if a != b else 0
+            want = expected[a].get(b, math.inf)
+            assert got == pytest.approx(want, rel=1e-12, abs=1e-9), (a, b)
 
 
 @pytest.mark.parametrize("preset", ["paper", "s40", "s100"])

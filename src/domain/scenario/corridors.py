@@ -7,6 +7,10 @@ are a few lines of Dijkstra: importing networkx for them would cost a
 what needs a graph object (:meth:`Scenario.corridor_graph`, the executive's
 routes); ``tests/test_startup.py`` checks these functions against it.
 
+A floor is mostly chains of rooms with two neighbours each (:func:`chains`):
+distances from inside one follow from its two ends' (:func:`chain_distance`),
+so a planner asking from hundreds of rooms runs a search from a few dozen.
+
 The graph is an adjacency map ``{location: {neighbour: metres}}``, undirected,
 built like networkx builds its ``Graph``: a corridor given twice keeps its last
 length.
@@ -49,6 +53,80 @@ def shortest_from(graph: Adjacency, source: str) -> dict[str, float]:
             if candidate < best.get(nxt, inf):  # never true of a settled node: lengths >= 0
                 best[nxt] = candidate
                 push(heap, (candidate, nxt))
+    return best
+
+
+#: Where a location lies inside a chain of the graph (see :func:`chains`): one
+#: end and the distance to it along the chain, the other end and the distance
+#: to it, the chain's number, and the distance from the first end.
+ChainPlace = tuple[str, float, str, float, int, float]
+
+
+def chains(graph: Adjacency) -> dict[str, ChainPlace]:
+    """The locations with exactly two neighbours, each placed on its chain:
+    the run of such locations between two others (its *ends*; one location of
+    a ring of them stands in as both ends).  A path from inside a chain to a
+    place off it leaves through one of the ends, so distances from the chain
+    follow from the ends' (:func:`chain_distance`).  O(V + E)."""
+    ends = {v for v, near in graph.items() if len(near) != 2}
+    out: dict[str, ChainPlace] = {}
+    for end in list(ends):
+        _walk_from(graph, ends, end, out)
+    for v in graph:  # what is left lies on rings: one of each stands in as their end
+        if v not in ends and v not in out:
+            ends.add(v)
+            _walk_from(graph, ends, v, out)
+    return out
+
+
+def _walk_from(graph: Adjacency, ends: set[str], end: str, out: dict[str, ChainPlace]) -> None:
+    """Place every chain leaving ``end`` not placed yet."""
+    for first in graph[end]:
+        if first not in ends and first not in out:
+            _place_chain(graph, ends, end, first, out)
+
+
+def _place_chain(
+    graph: Adjacency, ends: set[str], start: str, first: str, out: dict[str, ChainPlace]
+) -> None:
+    """Walk the chain leaving ``start`` towards ``first`` and place its inside.
+    The distances to each end are sums from that end, as a search from it
+    would add them."""
+    inside, steps, prev, cur = [], [], start, first
+    while cur not in ends:
+        inside.append(cur)
+        steps.append(graph[prev][cur])
+        prev, cur = cur, next(n for n in graph[cur] if n != prev)
+    steps.append(graph[prev][cur])
+    number = len(out)
+    from_start: list[float] = []
+    total: float = 0
+    for w in steps[:-1]:
+        total += w
+        from_start.append(total)
+    from_end: list[float] = []
+    total = 0
+    for w in reversed(steps[1:]):
+        total += w
+        from_end.append(total)
+    from_end.reverse()
+    for v, a, b in zip(inside, from_start, from_end, strict=True):
+        out[v] = (start, a, cur, b, number, a)
+
+
+def chain_distance(
+    place: ChainPlace,
+    target: str,
+    target_place: ChainPlace | None,
+    rows: tuple[dict[str, float], dict[str, float]],
+) -> float:
+    """The distance from a location placed at ``place`` to ``target``: through
+    either end (``rows``: the distances from each), or along the chain when
+    ``target`` is on it too; ``math.inf`` if it cannot be reached."""
+    _a, to_a, _b, to_b, number, offset = place
+    best = min(to_a + rows[0].get(target, math.inf), to_b + rows[1].get(target, math.inf))
+    if target_place is not None and target_place[4] == number:
+        best = min(best, abs(offset - target_place[5]))
     return best
 
 

@@ -8,7 +8,7 @@ from collections.abc import Iterable, Iterator, Mapping, Sequence
 from dataclasses import dataclass, field
 from typing import TYPE_CHECKING, Any
 
-from .corridors import Adjacency, adjacency, shortest_from
+from .corridors import Adjacency, ChainPlace, adjacency, chain_distance, chains, shortest_from
 
 if TYPE_CHECKING:
     import networkx as nx
@@ -172,19 +172,38 @@ class Scenario:
     def travel_distance(self, a: str, b: str) -> float:
         """Shortest corridor distance (m) from ``a`` to ``b``; ``math.inf`` if disconnected.
 
-        The distances from ``a`` are computed the first time ``a`` is asked
-        for (one Dijkstra, O(E log V)) and cached: a day asks from the
-        locations its robots move from, not from every room, so a big floor
-        no longer costs a Dijkstra from each of its locations up front.
-        O(1) after that.  (With the standard library: see ``corridors``.)
+        Most locations of a floor lie inside a chain of corridors (a run of
+        rooms with two neighbours each, :func:`~.corridors.chains`): from one
+        of them the distance is the better way out of the chain, through
+        either end, or along it.  So a Dijkstra (O(E log V)) is run only from
+        the chains' ends and the other locations asked from, the first time
+        each is needed, and cached; O(1) after that.  (With the standard
+        library: see ``corridors``.)
         """
         graph, rows = self._shortest_rows()
-        row = rows.get(a)
-        if row is None:
-            row = rows[a] = shortest_from(graph, a)  # KeyError for an unknown a
         if b not in graph:
             raise KeyError(f"unknown location {b!r}")
-        return row.get(b, math.inf)
+        if a == b and a in graph:
+            return 0  # an int 0, as networkx gives
+        places = self._chain_places()
+        place = places.get(a)
+        if place is None:
+            return self._row(graph, rows, a).get(b, math.inf)  # KeyError for an unknown a
+        ends = (self._row(graph, rows, place[0]), self._row(graph, rows, place[2]))
+        return chain_distance(place, b, places.get(b), ends)
+
+    @staticmethod
+    def _row(graph: Adjacency, rows: dict[str, dict[str, float]], a: str) -> dict[str, float]:
+        row = rows.get(a)
+        if row is None:
+            row = rows[a] = shortest_from(graph, a)
+        return row
+
+    def _chain_places(self) -> dict[str, ChainPlace]:
+        if "chains" not in self._cache:
+            self._cache["chains"] = chains(self._shortest_rows()[0])
+        result: dict[str, ChainPlace] = self._cache["chains"]
+        return result
 
     def charger_reserve(self, robot: Robot, location: str) -> float:
         """The battery ``robot`` needs to drive from ``location`` to the nearest
