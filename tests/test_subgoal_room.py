@@ -108,24 +108,16 @@ def test_a_refused_placement_would_leave_its_subgoal_without_room(
         db.stn.add_constraint(db.stn.origin, tok.end, float("-inf"), hi_w)
         db.insert(tok, pl.lane, pl.pos)
         sub = goal.options[0].subgoals[0]
-        sub_og = OpenGoal(sub, tok, True)
-        for src in goal_entries(db, sub_og):
-            if isinstance(src, tuple):
-                continue
-            for pos in range(len(db.timelines["u"].lanes[0].tokens) + 1):
-                inner = db.mark()
-                with pytest.raises((Inconsistent, DoesNotFit)):
-                    hold = db.new_token(
-                        "h",
-                        "u",
-                        sub.options[0].value,
-                        sub.options[0].duration,
-                        None,
-                        option=sub.options[0],
-                    )
-                    db.relate(hold, sub.options[0].relations[0], tok)
-                    db.insert(hold, 0, pos)
-                db.undo(inner)
+        hold_opt = sub.options[0]
+        for pos in range(len(db.timelines["u"].lanes[0].tokens) + 1):
+            inner = db.mark()
+            with pytest.raises((Inconsistent, DoesNotFit)):
+                hold = db.new_token(
+                    "h", "u", hold_opt.value, hold_opt.duration, None, option=hold_opt
+                )
+                db.relate(hold, hold_opt.relations[0], tok)
+                db.insert(hold, 0, pos)
+            db.undo(inner)
         db.undo(mark)
 
 

@@ -21,7 +21,6 @@ placement that adds the least transition time first (cheapest insertion).
 from __future__ import annotations
 
 import heapq
-import math
 from collections.abc import Callable, Iterator, Mapping
 from typing import Any
 
@@ -356,7 +355,7 @@ def _merge(
                 f = floor(source_floor(db, src), _source_hint_rank(src, hint))
                 heapq.heappush(floors, (f, i, True))
                 continue
-            places = expand(db, og, src) if src.est < math.inf else []  # inf: none fits
+            places = expand(db, og, src)
             fitted[src.key] = bool(places)
             for k, p in enumerate(places):
                 heapq.heappush(waiting, (key(p), i, k, p))
@@ -436,7 +435,7 @@ def _merge_groups(
                 f = floor(source_floor(db, src), _source_hint_rank(src, hint))
                 heapq.heappush(heap, (f, rank, True, src, feed, run))
                 continue
-            places = expand(db, og, src) if src.est < math.inf else []  # inf: none fits
+            places = expand(db, og, src)
             fitted[src.key] = bool(places)
             for k, p in enumerate(places):
                 heapq.heappush(waiting, (key(p), rank, k, p))

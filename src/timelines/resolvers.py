@@ -519,9 +519,10 @@ def _ready(
         tl = db.timelines[name]
         for lane in lanes:
             _start, end, after = lane[lead - 1]
-            if (end, after, id(tl.spec.transitions)) in seen:
+            alike = (end, after, id(tl.spec.transitions))
+            if alike in seen:
                 continue
-            seen.add((end, after, id(tl.spec.transitions)))
+            seen.add(alike)
             try:
                 best = min(best, end + db.setup(tl, after, state))
             except DoesNotFit:
@@ -771,7 +772,10 @@ def source_floor(db: PlanDB, src: Source) -> Source:
 def expand(db: PlanDB, og: OpenGoal, src: Source) -> list[Place]:
     """Each position of ``src``'s lane where its option fits between the
     neighbours' bounds (with the transitions into and out of it) inside the
-    window, in lane order. O(lane length)."""
+    window, in lane order (none for a source whose floor, :func:`source_floor`,
+    found no position). O(lane length)."""
+    if src.est == INF:
+        return []
     opt, unkept, lo_w, hi_w = src.option, src.unkept, src.lo, src.hi
     tl = db.timelines[src.timeline]
     dmin = opt.duration[0]

@@ -19,6 +19,7 @@ length.
 from __future__ import annotations
 
 import heapq
+import itertools
 import math
 from collections.abc import Iterable, Iterator
 
@@ -58,8 +59,8 @@ def shortest_from(graph: Adjacency, source: str) -> dict[str, float]:
 
 #: Where a location lies inside a chain of the graph (see :func:`chains`): one
 #: end and the distance to it along the chain, the other end and the distance
-#: to it, the chain's number, and the distance from the first end.
-ChainPlace = tuple[str, float, str, float, int, float]
+#: to it, and the chain's number.
+ChainPlace = tuple[str, float, str, float, int]
 
 
 def chains(graph: Adjacency) -> dict[str, ChainPlace]:
@@ -99,19 +100,10 @@ def _place_chain(
         prev, cur = cur, next(n for n in graph[cur] if n != prev)
     steps.append(graph[prev][cur])
     number = len(out)
-    from_start: list[float] = []
-    total: float = 0
-    for w in steps[:-1]:
-        total += w
-        from_start.append(total)
-    from_end: list[float] = []
-    total = 0
-    for w in reversed(steps[1:]):
-        total += w
-        from_end.append(total)
-    from_end.reverse()
+    from_start = itertools.accumulate(steps[:-1])
+    from_end = reversed(list(itertools.accumulate(reversed(steps[1:]))))
     for v, a, b in zip(inside, from_start, from_end, strict=True):
-        out[v] = (start, a, cur, b, number, a)
+        out[v] = (start, a, cur, b, number)
 
 
 def chain_distance(
@@ -123,10 +115,10 @@ def chain_distance(
     """The distance from a location placed at ``place`` to ``target``: through
     either end (``rows``: the distances from each), or along the chain when
     ``target`` is on it too; ``math.inf`` if it cannot be reached."""
-    _a, to_a, _b, to_b, number, offset = place
+    _a, to_a, _b, to_b, number = place
     best = min(to_a + rows[0].get(target, math.inf), to_b + rows[1].get(target, math.inf))
-    if target_place is not None and target_place[4] == number:
-        best = min(best, abs(offset - target_place[5]))
+    if target_place is not None and target_place[4] == number:  # along it: both from one end
+        best = min(best, abs(to_a - target_place[1]))
     return best
 
 
