@@ -186,16 +186,22 @@ def floors(draw: st.DrawFn) -> tuple[list[str], list[tuple[str, str, float]]]:
     return locations, [(a, b, m) for a, b, m in corridors if a != b]
 
 
+def nx_floor(locations: list[str], corridors: list[tuple[str, str, float]]) -> nx.Graph:
+    """The floor as a networkx graph (edge attribute ``meters``), as networkx builds it."""
+    graph = nx.Graph()
+    graph.add_nodes_from(locations)
+    for a, b, m in corridors:
+        graph.add_edge(a, b, meters=m)
+    return graph
+
+
 @settings(max_examples=300, deadline=None)
 @given(floors())
 def test_shortest_paths_and_parts_are_networkx_s(
     floor: tuple[list[str], list[tuple[str, str, float]]],
 ) -> None:
     locations, corridors = floor
-    graph = nx.Graph()
-    graph.add_nodes_from(locations)
-    for a, b, m in corridors:
-        graph.add_edge(a, b, meters=m)
+    graph = nx_floor(locations, corridors)
     ours = adjacency(locations, corridors)
     for source in locations:
         theirs = nx.single_source_dijkstra_path_length(graph, source, weight="meters")
@@ -235,10 +241,7 @@ def test_distances_through_chain_ends_are_networkx_s(
     is the shortest distance; sums in another order than a search's may
     differ in the last bits (exact with whole lengths)."""
     locations, corridors = floor
-    graph = nx.Graph()
-    graph.add_nodes_from(locations)
-    for a, b, m in corridors:
-        graph.add_edge(a, b, meters=m)
+    graph = nx_floor(locations, corridors)
     ours = adjacency(locations, corridors)
     places = chains(ours)
     assert set(places) <= {v for v in locations if len(ours[v]) == 2}
